@@ -85,8 +85,9 @@ def cmd_simulate(args) -> int:
     from .simulate import write_simulated_dataset
 
     files = write_simulated_dataset(args.out, seed=args.seed, n_users=args.users, n_trials=args.trials,
-                                    overwrite=args.force)
-    print(f"wrote {len(files)} files to {args.out}")
+                                    overwrite=args.force, scenario=args.scenario)
+    print(f"wrote {len(files)} files to {args.out}" + ("" if args.scenario == "paper" else
+                                                       f" (scenario {args.scenario})"))
     return 0
 
 
@@ -238,6 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--users", type=int, default=10, help="number of demonstrators (default 10)")
     s.add_argument("--trials", type=int, default=3, help="trials per demonstrator (default 3)")
     s.add_argument("--force", action="store_true", help="write into a non-empty folder")
+    s.add_argument("--scenario", default="paper", metavar="NAME",
+                   help="'paper' (default: the paper's experiment, data/raw), 'timing' (strong timing variability: "
+                        "segment speeds, hesitations, presses of 0.8-3 s) or 'two-routes' (the obstacle crossed in a "
+                        "left or a right lane); see forcelfd.simulate")
     s.set_defaults(func=cmd_simulate)
 
     s = sub.add_parser("train", help="fit a model to a dataset folder and save it")

@@ -33,6 +33,45 @@ that every stage of the pipeline has data with the same structure, units and sta
   mm/s).  The F/T sensor is read once per logging instant.  Signals are at the nominal instants k / rate; the
   logged timestamps carry the logger's jitter.
 
+**Scenarios** (``scenario=`` of :func:`simulate_dataset`, ``forcelfd simulate --scenario``).  Every scenario
+keeps the task, the instruments, the users' styles and the seed contract above; a scenario's own random draws
+come from a separate stream (``SeedSequence(seed)``'s third child), so with the same seed the users, their
+styles and every trial's other parameters are those of ``paper``.  Its parameters are the fields of its
+dataclass, recorded in ``metadata.json`` under ``simulation.scenario`` (absent for ``paper``) and per trial in
+the ground truth.
+
+* ``"paper"`` (:class:`PaperScenario`, the default): the experiment as described above; the committed
+  ``data/raw``.  One route, a mild per-trial time warp (trial speed CV 0.06, segment speed CV 0.05), presses of
+  0.8-1.5 s per user (x a trial CV of 0.12), users' lateral offsets ~1.5 mm and trials' ~0.5 mm.
+* ``"timing"`` (:class:`TimingScenario`): the same geometry and route with strong timing variability, as
+  hurried or hesitant demonstrators.  (1) Each moving segment of the slide (lead-in, ascent, the two halves of
+  the top, descent, lead-out) gets its own per-trial speed factor, and the approach and retreat durations one
+  each: log-normal with log-sd ``segment_speed_cv`` = 0.25 (clipped at 2.5 sigma, factors 0.54-1.87; CV of the
+  factor ~0.24).  This replaces the paper's segment CV 0.05; the trial speed (CV 0.06) is kept.  (2) 0-2
+  hesitations per trial (``hesitation_count_range``, uniform integer): a near-stop at ``hesitation_speed_ratio
+  _range`` = 0-10 % of the trial's speed lasting ``hesitation_duration_range_s`` = 0.1-0.4 s, with
+  minimum-jerk slowing into and out of it, at a uniformly drawn place of the moving segments at least
+  ``hesitation_margin_mm`` = 8 mm from the path's corners, the press creep and each other.  The hand sticks
+  there (friction, no sideways sub-movements), as in a stop at the X, but without a press.  (3) The press
+  lasts ``press_duration_range_s`` = 0.8-3 s, uniform per trial (the user's press duration is not used); its
+  creep (70 % of it) covers at most ``max_creep_length_mm`` = 20 mm, so long presses creep more slowly.
+* ``"two-routes"`` (:class:`TwoRoutesScenario`): multi-modal demonstrations.  The obstacle is a prism wide
+  enough for two crossing lanes, and its top carries two X marks, ``lane_offset_mm`` = 20 mm to the left and
+  to the right of the straight line Point 1 -> Point 2 (40 mm apart, at the X's place along the path).  Each
+  trial crosses the obstacle in one lane and presses at that lane's X: the tip leaves Point 1, veers into the
+  lane with a minimum-jerk lateral transition over the lead-in and ascent (complete at the top edge), crosses
+  the whole top in the lane, and returns to the line over the descent and lead-out to end at Point 2.  Both
+  routes climb, press and descend exactly as in ``paper`` (same heights, forces, contact), so the contact crop
+  works unchanged; they differ laterally, by ~40 mm at the obstacle.  *Route choice*: each user prefers one
+  lane, exactly ``n_users // 2`` users each (a random permutation; an odd user out flips a coin); each trial
+  takes the other lane with probability ``switch_probability`` = 0.2 (independently).  *Predictability from
+  the start*: a demonstrator places the tool at Point 1 leaning towards the lane they are about to take: the
+  touchdown point's lateral offset gains ``start_lean_mm`` = 4 mm towards the chosen lane, with a per-trial
+  std ``start_lean_std_mm`` = 4 mm (clipped at 2 sigma), on top of the paper's user/trial offsets (~1.6 mm).
+  The lean fades out with the lateral transition.  So the side of the first contact sample predicts the route
+  in about 80 % of trials (Phi(4 / sqrt(4^2 + 1.6^2 + wobble))), the hovering start before the approach
+  (+-5 mm uniform lateral scatter added) somewhat less.
+
 The calibration transforms tracker->platform and sensor->platform go into the metadata ``frames``.  The ground
 truth of each trial (contact start/stop sample, press time, the demonstrator's style, noise-free signals) is
 in each :class:`~forcelfd.data.Demonstration`'s ``meta`` and, for the scalars, in ``metadata.json`` under
@@ -51,6 +90,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -59,8 +99,15 @@ from .errors import ForceLfDError
 
 __all__ = [
     "CSV_DECIMALS",
+    "SCENARIOS",
+    "PaperScenario",
+    "Scenario",
     "SimulationConfig",
+    "TimingScenario",
+    "TwoRoutesScenario",
+    "get_scenario",
     "load_ground_truth",
+    "scenario_demonstrations",
     "simulate_dataset",
     "write_simulated_dataset",
 ]
@@ -387,6 +434,281 @@ def _frames(cfg: SimulationConfig, geo: _Geometry) -> tuple[RigidTransform, Rigi
             RigidTransform(np.round(r_sp, 10), np.round(o_s, 6)))
 
 
+# ---------------------------------------------------------------------- scenarios
+def _scenario_error(name: str, message: str) -> ForceLfDError:
+    return ForceLfDError(f"simulate: scenario {name!r}: {message}")
+
+
+@dataclass(frozen=True)
+class _ScenarioBase:
+    """Shared validation and JSON round trip of the scenario dataclasses (see the module docstring)."""
+
+    #: The scenario's name (``--scenario``); not a field, so not an argument.
+    name: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            vals = v if isinstance(v, tuple) else (v,)
+            if any(isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x) for x in vals):
+                raise _scenario_error(self.name, f"{f.name} must be finite number(s), got {v!r}")
+            if "_range" in f.name:
+                if len(vals) != 2 or not 0 <= vals[0] <= vals[1]:
+                    raise _scenario_error(self.name, f"{f.name} must be a range (lo, hi) with 0 <= lo <= hi, "
+                                                     f"got {v!r}")
+            elif v < 0:
+                raise _scenario_error(self.name, f"{f.name} must be >= 0, got {v!r}")
+        self._check()
+
+    def _check(self) -> None:
+        """Scenario-specific constraints (raise :class:`ForceLfDError`)."""
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict: ``{"name": ..., <field>: <value>, ...}`` (tuples become lists)."""
+        return {"name": self.name, **{k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}}
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> Scenario:
+        """Build from :meth:`to_dict`'s output (missing keys take their defaults; unknown keys are refused)."""
+        if not isinstance(d, Mapping):
+            raise _scenario_error(cls.name, f"expected an object, got {type(d).__name__}")
+        if d.get("name", cls.name) != cls.name:
+            raise _scenario_error(cls.name, f"the dict is for scenario {d.get('name')!r}")
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - known - {"name"})
+        if unknown:
+            raise _scenario_error(cls.name, f"unknown key(s) {', '.join(map(str, unknown))}; "
+                                            f"known: {', '.join(sorted(known)) or 'none'}")
+        kwargs = {}
+        for k, v in d.items():
+            if k == "name":
+                continue
+            kwargs[k] = tuple(v) if isinstance(getattr(cls, k), tuple) and isinstance(v, list | tuple) else v
+        return cls(**kwargs)
+
+    def _draw_trial(self, rng: np.random.Generator, preferred_side: int) -> dict:
+        """The scenario's per-trial random parameters, for :func:`_simulate_trial` (empty: the paper's trial)."""
+        return {}
+
+
+@dataclass(frozen=True)
+class PaperScenario(_ScenarioBase):
+    """The paper's experiment as the module docstring describes it (the committed ``data/raw``); no parameters."""
+
+    name: ClassVar[str] = "paper"
+
+
+@dataclass(frozen=True)
+class TimingScenario(_ScenarioBase):
+    """Strong timing variability on the paper's geometry and route (see the module docstring).
+
+    All durations in s, lengths in mm, ratios and CVs dimensionless.
+    """
+
+    name: ClassVar[str] = "timing"
+
+    #: Log-sd of each trial's speed factor per moving segment of the slide and of the approach and retreat
+    #: durations [-] (log-normal, clipped at 2.5 sigma: factors 0.54-1.87 at 0.25; CV of the factor ~0.24).
+    segment_speed_cv: float = 0.25
+    #: Number of hesitations per trial, uniform integer, both ends included [-].
+    hesitation_count_range: tuple[int, int] = (0, 2)
+    #: Duration of a hesitation's near-stop [s].
+    hesitation_duration_range_s: tuple[float, float] = (0.1, 0.4)
+    #: Speed during a hesitation as a fraction of the trial's sliding speed [-] (0 = a full stop).
+    hesitation_speed_ratio_range: tuple[float, float] = (0.0, 0.1)
+    #: Smallest distance along the path from a hesitation to a corner, the press creep or another one [mm].
+    hesitation_margin_mm: float = 8.0
+    #: Duration of the press force bump at the X, uniform per trial [s] (replaces the user's press duration).
+    press_duration_range_s: tuple[float, float] = (0.8, 3.0)
+    #: Longest creep at the X [mm]: 70 % of the press is spent creeping, at the user's creep speed but covering
+    #: at most this (a long press creeps more slowly), so that the creep stays on the 50 mm top.
+    max_creep_length_mm: float = 20.0
+
+    def _check(self) -> None:
+        lo, hi = self.hesitation_count_range
+        if not (float(lo).is_integer() and float(hi).is_integer()) or hi > 10:
+            raise _scenario_error(self.name, f"hesitation_count_range must be whole numbers 0..10, got "
+                                             f"{self.hesitation_count_range!r}")
+        if self.hesitation_speed_ratio_range[1] >= 1:
+            raise _scenario_error(self.name, "hesitation_speed_ratio_range must stay below 1 (a near-stop)")
+        if self.segment_speed_cv > 0.5:
+            raise _scenario_error(self.name, f"segment_speed_cv must be at most 0.5, got {self.segment_speed_cv!r}")
+        if self.press_duration_range_s[0] <= 0 or self.max_creep_length_mm <= 0 or self.hesitation_margin_mm <= 0:
+            raise _scenario_error(self.name, "press_duration_range_s, max_creep_length_mm and hesitation_margin_mm "
+                                             "must be positive")
+
+    def _draw_trial(self, rng: np.random.Generator, preferred_side: int) -> dict:
+        factors = np.exp(np.clip(rng.normal(0.0, 1.0, 8), -2.5, 2.5) * self.segment_speed_cv)
+        d_press = _uniform(rng, self.press_duration_range_s)
+        lo, hi = self.hesitation_count_range
+        n_hes = int(rng.integers(int(lo), int(hi) + 1))
+        hes = [(float(rng.uniform()), _uniform(rng, self.hesitation_duration_range_s),
+                _uniform(rng, self.hesitation_speed_ratio_range)) for _ in range(n_hes)]
+        return {"segment_speed_factors": factors[:6], "approach_speed_factor": float(factors[6]),
+                "retreat_speed_factor": float(factors[7]), "press_duration_s": d_press, "hesitations": hes,
+                "hesitation_margin_mm": self.hesitation_margin_mm, "max_creep_length_mm": self.max_creep_length_mm}
+
+
+@dataclass(frozen=True)
+class TwoRoutesScenario(_ScenarioBase):
+    """Two crossing lanes over the obstacle, a left and a right route (see the module docstring).
+
+    Lengths in mm, probabilities dimensionless.  "Left" is left of the direction of travel (platform frame).
+    """
+
+    name: ClassVar[str] = "two-routes"
+
+    #: Distance of each lane (and its X mark) from the straight line Point 1 -> Point 2 [mm].
+    lane_offset_mm: float = 20.0
+    #: Probability that a trial takes the lane its user does not prefer [-].
+    switch_probability: float = 0.2
+    #: Mean lateral lean of the touchdown point towards the lane about to be taken [mm].
+    start_lean_mm: float = 4.0
+    #: Trial-to-trial std of that lean [mm] (normal, clipped at 2 sigma).
+    start_lean_std_mm: float = 4.0
+
+    def _check(self) -> None:
+        if not 0 <= self.switch_probability <= 1:
+            raise _scenario_error(self.name, f"switch_probability must be in [0, 1], got {self.switch_probability!r}")
+        if not 0 < self.lane_offset_mm <= 60:
+            raise _scenario_error(self.name, f"lane_offset_mm must be in (0, 60], got {self.lane_offset_mm!r}")
+        if abs(self.start_lean_mm) + 2 * self.start_lean_std_mm > self.lane_offset_mm:
+            raise _scenario_error(self.name, "start_lean_mm + 2 start_lean_std_mm must not exceed lane_offset_mm")
+
+    def _draw_trial(self, rng: np.random.Generator, preferred_side: int) -> dict:
+        switched = bool(rng.uniform() < self.switch_probability)
+        side = -preferred_side if switched else preferred_side
+        lean = side * (self.start_lean_mm + float(_clipped_normal(rng, self.start_lean_std_mm)))
+        return {"route_side": side, "route_switched": switched, "start_lean_mm": lean,
+                "lane_offset_mm": side * self.lane_offset_mm}
+
+
+#: A scenario's parameters.
+Scenario = PaperScenario | TimingScenario | TwoRoutesScenario
+
+def _scenario_summary(scen: Scenario) -> str:
+    """One sentence for the dataset's description (metadata.json); the details are in the module docstring."""
+    where = ("parameters under simulation.scenario, each trial's draws under simulation.ground_truth; see the "
+             "docstring of forcelfd.simulate")
+    if isinstance(scen, TimingScenario):
+        (c0, c1), (h0, h1), (p0, p1) = (scen.hesitation_count_range, scen.hesitation_duration_range_s,
+                                        scen.press_duration_range_s)
+        return (f"strong timing variability on the paper's route -- a per-trial speed factor for each segment "
+                f"(log-sd {scen.segment_speed_cv:g}), {c0:g}-{c1:g} hesitations of {h0:g}-{h1:g} s per trial, "
+                f"presses of {p0:g}-{p1:g} s ({where}).")
+    if isinstance(scen, TwoRoutesScenario):
+        return (f"multi-modal demonstrations -- each trial crosses the obstacle in a lane {scen.lane_offset_mm:g} mm "
+                f"left or right of the straight line and presses at that lane's X; each user prefers one lane "
+                f"(half the users each) and takes the other with probability {scen.switch_probability:g}; the "
+                f"touchdown leans {scen.start_lean_mm:g} mm (sd {scen.start_lean_std_mm:g}) towards the lane "
+                f"taken ({where}).")
+    return ""
+
+_SCENARIO_CLASSES: dict[str, type[_ScenarioBase]] = {c.name: c for c in (PaperScenario, TimingScenario,
+                                                                           TwoRoutesScenario)}
+#: The scenario names, the default first.
+SCENARIOS: tuple[str, ...] = tuple(_SCENARIO_CLASSES)
+
+
+def get_scenario(scenario: str | Scenario | Mapping = "paper") -> Scenario:
+    """Resolve a scenario: a name from :data:`SCENARIOS` (default parameters), an instance, or a ``to_dict`` dict.
+
+    Raises
+    ------
+    ForceLfDError
+        For an unknown name (the message lists the valid ones) or bad parameters.
+    """
+    if isinstance(scenario, _ScenarioBase):
+        return scenario  # type: ignore[return-value]
+    if isinstance(scenario, Mapping):
+        name = scenario.get("name")
+        if name not in _SCENARIO_CLASSES:
+            raise ForceLfDError(f"simulate: unknown scenario {name!r}; valid: {', '.join(SCENARIOS)}")
+        return _SCENARIO_CLASSES[name].from_dict(scenario)  # type: ignore[return-value]
+    if isinstance(scenario, str) and scenario in _SCENARIO_CLASSES:
+        return _SCENARIO_CLASSES[scenario]()  # type: ignore[return-value]
+    raise ForceLfDError(f"simulate: unknown scenario {scenario!r}; valid: {', '.join(SCENARIOS)}")
+
+
+def _route_preferences(rng: np.random.Generator, n_users: int) -> np.ndarray:
+    """Each user's preferred lane, +1 left / -1 right: ``n_users // 2`` each, an odd user out by a coin flip."""
+    half = n_users // 2
+    sides = np.empty(n_users, dtype=int)
+    order = rng.permutation(n_users)
+    sides[order[:half]] = 1
+    sides[order[half:2 * half]] = -1
+    if n_users % 2:
+        sides[order[-1]] = 1 if rng.uniform() < 0.5 else -1
+    return sides
+
+
+def _route_lateral(geo: _Geometry, s: np.ndarray, lean: float, lane: float) -> np.ndarray:
+    """Lateral offset [mm] of the two-routes path at arc length ``s`` [mm]: ``lean`` at Point 1, ``lane`` over the
+    whole top (minimum-jerk over the lead-in and ascent), back to 0 at Point 2 (over the descent and lead-out)."""
+    u = np.interp(s, geo._s, geo._u)
+    u_in, u_out = geo.u_corners[2], geo.u_corners[4]
+    return (lean + (lane - lean) * _min_jerk(u / u_in)
+            - lane * _min_jerk((u - u_out) / (geo.u_end - u_out)))
+
+
+def _insert_hesitations(knots_s: np.ndarray, knots_v: np.ndarray, durations: np.ndarray, i_creep: int,
+                        draws: list[tuple[float, float, float]], margin: float, speed: float
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, list[tuple[float, float, float, int]]]:
+    """Insert near-stops into the progress knots.
+
+    Each draw ``(q, duration [s], speed ratio)`` places a hesitation at quantile ``q`` of the still eligible arc
+    length: the moving segments (all but ``i_creep``) shrunk by ``margin`` [mm] at both ends, minus ``margin``
+    around the hesitations already placed.  A hesitation is a constant-speed stretch (``ratio * speed`` mm/s for
+    ``duration``) between two new knots; the rest of its segment keeps the segment's mean pace.
+
+    Returns
+    -------
+    knots_s, knots_v, durations, i_creep
+        The new knots (the creep's index shifted), as :func:`_quintic_spline` and the caller expect.
+    placed : list of (s [mm], duration [s], speed [mm/s], knot index)
+        The hesitations placed, in order along the path (fewer than drawn if no eligible length is left); the
+        near-stop runs from knot ``index`` to ``index + 1``.
+    """
+    free = [(float(knots_s[i]) + margin, float(knots_s[i + 1]) - margin)
+            for i in range(durations.size) if i != i_creep]
+    free = [(a, b) for a, b in free if b > a]
+    placed = []
+    for q, d_h, ratio in draws:
+        total = sum(b - a for a, b in free)
+        if total <= 0:
+            break
+        target, pos = q * total, free[-1][1]
+        for a, b in free:
+            if target <= b - a:
+                pos = a + target
+                break
+            target -= b - a
+        placed.append((pos, d_h, ratio * speed))
+        free = [(a2, b2) for a, b in free
+                for a2, b2 in ((a, min(b, pos - margin)), (max(a, pos + margin), b)) if b2 > a2]
+    placed.sort()
+    s_out, v_out, d_out = [float(knots_s[0])], [float(knots_v[0])], []
+    new_creep, indexed = i_creep, []
+    for i in range(durations.size):
+        s0, s1 = float(knots_s[i]), float(knots_s[i + 1])
+        inside = [h for h in placed if s0 < h[0] < s1]
+        if i == i_creep:
+            new_creep = len(d_out)
+        pace = durations[i] / (s1 - s0) if inside else 0.0  # s/mm, the segment's mean
+        cur = s0
+        for s_h, d_h, v_h in inside:
+            a, b = s_h - 0.5 * v_h * d_h, s_h + 0.5 * v_h * d_h
+            indexed.append((s_h, d_h, v_h, len(s_out)))
+            s_out += [a, b]
+            v_out += [v_h, v_h]
+            d_out += [(a - cur) * pace, d_h]
+            cur = b
+        s_out.append(s1)
+        v_out.append(float(knots_v[i + 1]))
+        d_out.append((s1 - cur) * pace if inside else float(durations[i]))
+    return np.array(s_out), np.array(v_out), np.array(d_out), new_creep, indexed
+
+
 # ---------------------------------------------------------------------- motion primitives
 def _min_jerk(tau: np.ndarray) -> np.ndarray:
     """Rest-to-rest minimum-jerk profile, 0 -> 1, of a phase ``tau`` (clipped to [0, 1])."""
@@ -491,8 +813,13 @@ def _user_style(cfg: SimulationConfig, rng: np.random.Generator, stratum: int, n
 
 
 def _simulate_trial(cfg: SimulationConfig, geo: _Geometry, t2p: RigidTransform, s2p: RigidTransform,
-                    style: Mapping[str, float], rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, dict]:
-    """One trial: timestamps (n,), the 12 recorded columns (n, 12) and its ground truth."""
+                    style: Mapping[str, float], rng: np.random.Generator, scen: Mapping | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, dict]:
+    """One trial: timestamps (n,), the 12 recorded columns (n, 12) and its ground truth.
+
+    ``scen`` holds a scenario's per-trial parameters (``Scenario._draw_trial``, from its own stream); empty or
+    None: the paper's trial, bit for bit.
+    """
     # ---- the trial's parameters (the order of draws is part of the seed contract: do not reorder)
     speed = style["speed_mm_s"] * math.exp(_clipped_normal(rng, cfg.trial_speed_cv))
     seg_jitter = np.exp(_clipped_normal(rng, cfg.segment_speed_cv, 6))
@@ -522,11 +849,22 @@ def _simulate_trial(cfg: SimulationConfig, geo: _Geometry, t2p: RigidTransform, 
     # drawn after the others so that the timing above (and the contact lengths) does not depend on them
     hw_f, hw_ph = _band_draw(rng, cfg.hand_wobble_hz)
     sw_f, sw_ph = _band_draw(rng, cfg.speed_wobble_hz)
+    # ---- a scenario's changes: its draws replace some of the above (which are still drawn: the seed contract)
+    scen = scen or {}
+    timing = "segment_speed_factors" in scen
+    if timing:
+        seg_jitter = np.asarray(scen["segment_speed_factors"], dtype=float)
+        t_app = t_app / scen["approach_speed_factor"]
+        t_ret = t_ret / scen["retreat_speed_factor"]
+        d_press = float(scen["press_duration_s"])
+    route = "route_side" in scen
 
     # ---- progress along the path: quintic segments between the corners, a creep at the X
     s_c = geo.s_corners
     v_x = style["creep_speed_ratio"] * speed
     d_creep = cfg.creep_duration_fraction * d_press
+    if timing:
+        v_x = min(v_x, scen["max_creep_length_mm"] / d_creep)
     s_x = s_c[3] + e_x
     half = 0.5 * v_x * d_creep
     knots_s = np.array([s_c[0], s_c[1], s_c[2], s_x - half, s_x + half, s_c[4], s_c[5], s_c[6]])
@@ -541,12 +879,16 @@ def _simulate_trial(cfg: SimulationConfig, geo: _Geometry, t2p: RigidTransform, 
     kc = style["corner_speed_ratio"]
     corner_v = kc * 0.5 * (mean_v[[0, 1, 3, 4]] + mean_v[[1, 2, 4, 5]])  # the adjacent segments' mean speeds
     knots_v = np.array([0.0, corner_v[0], corner_v[1], v_x, v_x, corner_v[2], corner_v[3], 0.0])
+    i_creep, hesitations = 3, []
+    if timing and scen["hesitations"]:
+        knots_s, knots_v, durations, i_creep, hesitations = _insert_hesitations(
+            knots_s, knots_v, durations, i_creep, scen["hesitations"], scen["hesitation_margin_mm"], speed)
     t_c0 = t_hold0 + t_app  # touchdown
     t_s0 = t_c0 + t_load  # sliding starts
     knots_t = t_s0 + np.concatenate(([0.0], np.cumsum(durations)))
     t_s1 = float(knots_t[-1])  # at Point 2
     t_c1 = t_s1 + t_unload  # lift-off
-    t_press = 0.5 * (knots_t[3] + knots_t[4]) + e_tp
+    t_press = 0.5 * (knots_t[i_creep] + knots_t[i_creep + 1]) + e_tp
     t_end = t_c1 + t_ret + t_hold1
 
     # ---- time bases: logged samples (nominal k / rate; the logger stamps them with jitter) and tracker frames
@@ -573,6 +915,8 @@ def _simulate_trial(cfg: SimulationConfig, geo: _Geometry, t2p: RigidTransform, 
         # lift-off) static friction holds it sideways too, so it does not move then
         lat = (lat0 + wan_a * np.sin(arg).sum(axis=1)
                + style["hand_wobble_mm"] * _band((s_t - s_c[0]) / speed, hw_f, hw_ph))
+        if route:  # two-routes: into the lane over the lead-in and ascent, back to the line after the top
+            lat = lat + _route_lateral(geo, s_t, scen["start_lean_mm"], scen["lane_offset_mm"])
         return (*geo.surface(s_t, lat)[:2], s_t)
 
     def dynamics(tt: np.ndarray) -> dict[str, np.ndarray]:
@@ -647,6 +991,31 @@ def _simulate_trial(cfg: SimulationConfig, geo: _Geometry, t2p: RigidTransform, 
         "torque_bias_nm": t_bias.tolist(),
         "max_indentation_mm": float(cfg.contact_compliance_mm_per_n * n_force.max()),
     }
+    if timing or route:  # scenario ground truth (the paper's keys above are unchanged)
+        # times [s] at Point 1, the ascent's foot, the top edge, the creep's start and end, the top edge, the
+        # descent's foot and Point 2 (hesitation knots left out)
+        # (each is a knot, so the interpolation is exact; the creep by index, as it may be a full stop)
+        corners = [float(np.interp(x, knots_s, knots_t)) for x in s_c[[0, 1, 2, 4, 5, 6]]]
+        truth["corner_times_s"] = [*corners[:3], float(knots_t[i_creep]), float(knots_t[i_creep + 1]), *corners[3:]]
+    if timing:
+        truth.update({
+            "segment_speed_factors": [float(x) for x in seg_jitter],
+            "approach_speed_factor": float(scen["approach_speed_factor"]),
+            "retreat_speed_factor": float(scen["retreat_speed_factor"]),
+            "creep_speed_mm_s": float(v_x),
+            "n_hesitations": len(hesitations),
+            "hesitation_path_s_mm": [h[0] for h in hesitations],
+            "hesitation_start_times_s": [float(knots_t[h[3]]) for h in hesitations],
+            "hesitation_durations_s": [h[1] for h in hesitations],
+            "hesitation_speeds_mm_s": [h[2] for h in hesitations],
+        })
+    if route:
+        truth.update({
+            "route": "left" if scen["route_side"] > 0 else "right",
+            "route_switched": bool(scen["route_switched"]),
+            "lane_offset_mm": float(scen["lane_offset_mm"]),
+            "start_lean_mm": float(scen["start_lean_mm"]),
+        })
     signals = {
         "position_platform_mm": tip,
         "velocity_platform_mm_s": _block_mean(np.gradient(tip_frames, t_frames, axis=0), r),
@@ -687,6 +1056,7 @@ def simulate_dataset(
     n_users: int = 10,
     n_trials: int = 3,
     config: SimulationConfig | None = None,
+    scenario: str | Scenario | Mapping = "paper",
 ) -> tuple[list[Demonstration], DatasetMetadata]:
     """Simulate the experiment: ``n_users`` demonstrators x ``n_trials`` trials (a pure function of its inputs).
 
@@ -698,6 +1068,11 @@ def simulate_dataset(
         Demonstrators (``user`` = 1..n_users) and repetitions each (``trial`` = 1..n_trials).
     config : SimulationConfig, optional
         The simulator's constants (defaults: :class:`SimulationConfig`).
+    scenario : str, Scenario or dict
+        ``"paper"`` (default: the committed ``data/raw``, bit for bit), ``"timing"`` or ``"two-routes"`` with
+        default parameters, a :class:`TimingScenario` / :class:`TwoRoutesScenario` instance, or its
+        ``to_dict()`` (see the module docstring).  A scenario's draws come from its own stream, so the users'
+        styles and the trials' other parameters are the paper's for the same seed.
 
     Returns
     -------
@@ -710,17 +1085,34 @@ def simulate_dataset(
         ``press_index``, ... and the user's ``style``) and ``true_signals`` (noise-free arrays: tip position
         [mm] and velocity [mm/s] in the platform frame, as the logger would average them, normal force [N],
         sensor force [N] and torque [N*m], ``in_contact``).
+        A scenario adds its per-trial parameters to ``ground_truth`` (``timing``: ``segment_speed_factors``,
+        ``press_duration_s`` as drawn, ``hesitation_*``, ``corner_times_s``; ``two-routes``: ``route``
+        ``"left"``/``"right"``, ``route_switched``, ``lane_offset_mm``, ``start_lean_mm``, ``corner_times_s``)
+        and, for two-routes, ``preferred_route`` to the user's ``style``.
     metadata : DatasetMetadata
         ``simulated=True``, the calibration frames, and under ``extra["simulation"]`` the seed, the config and
-        the ground truth of every trial.
+        the ground truth of every trial; for a scenario other than ``paper`` also ``scenario`` (its
+        ``to_dict()``), and the description names it.
+
+    Raises
+    ------
+    ForceLfDError
+        For bad counts or an unknown scenario (the message lists :data:`SCENARIOS`).
     """
     _check_counts(seed, n_users, n_trials)
+    scen = get_scenario(scenario)
     cfg = config or SimulationConfig()
     geo = _Geometry(cfg)
     t2p, s2p = _frames(cfg, geo)
     root = np.random.SeedSequence(int(seed))
     dataset_seq, users_seq = root.spawn(2)
     strata = np.random.default_rng(dataset_seq).permutation(n_users)
+    paper = isinstance(scen, PaperScenario)
+    if not paper:  # the scenario's own stream: the third child of the root (the paper's two are unchanged)
+        prefs_seq, scen_users_seq = root.spawn(1)[0].spawn(2)
+        prefs = _route_preferences(np.random.default_rng(prefs_seq), n_users)
+        scen_trial_seqs = [u.spawn(n_trials) for u in scen_users_seq.spawn(n_users)]
+    source = f"simulate:seed={int(seed)}" + ("" if paper else f",scenario={scen.name}")
     demos: list[Demonstration] = []
     truths: dict[str, dict] = {}
     styles: dict[str, dict] = {}
@@ -728,15 +1120,18 @@ def simulate_dataset(
         style_seq, *trial_seqs = user_seq.spawn(1 + n_trials)
         style = _user_style(cfg, np.random.default_rng(style_seq), int(strata[ui]), n_users)
         styles[f"user{ui + 1:02d}"] = _rounded(style)
+        if isinstance(scen, TwoRoutesScenario):
+            styles[f"user{ui + 1:02d}"]["preferred_route"] = "left" if prefs[ui] > 0 else "right"
         for ti, trial_seq in enumerate(trial_seqs):
             user, trial = ui + 1, ti + 1
             name = f"user{user:02d}_trial{trial}"
-            t, values, truth = _simulate_trial(cfg, geo, t2p, s2p, style, np.random.default_rng(trial_seq))
+            draws = {} if paper else scen._draw_trial(np.random.default_rng(scen_trial_seqs[ui][ti]), int(prefs[ui]))
+            t, values, truth = _simulate_trial(cfg, geo, t2p, s2p, style, np.random.default_rng(trial_seq), draws)
             truths[name] = _rounded(truth["scalars"])
             scalars = {**truths[name], "style": styles[f"user{user:02d}"]}
             demos.append(Demonstration(
                 t=t, values=values, columns=_COLUMNS, name=name, user=user, trial=trial,
-                source=f"simulate:seed={int(seed)}", frame="tracker",
+                source=source, frame="tracker",
                 meta={"sampling_rate_hz": cfg.sampling_rate_hz, "tracker_to_platform": t2p,
                       "sensor_to_platform": s2p, "ground_truth": scalars, "true_signals": truth["signals"]},
             ))
@@ -754,6 +1149,14 @@ def simulate_dataset(
         "user_styles": styles,
         "ground_truth": truths,
     }}
+    description_scenario = ""
+    if not paper:
+        extra["simulation"]["scenario"] = scen.to_dict()
+        description_scenario = f" Scenario '{scen.name}': {_scenario_summary(scen)}"
+    if isinstance(scen, TwoRoutesScenario):
+        marks = {side: geo.surface(np.array([geo.s_corners[3]]), np.array([sign * scen.lane_offset_mm]))[0][0]
+                 for side, sign in (("left", 1.0), ("right", -1.0))}
+        extra["simulation"]["x_marks_platform_mm"] = {k: [round(float(v), 3) for v in m] for k, m in marks.items()}
     md = DatasetMetadata(
         sampling_rate_hz=cfg.sampling_rate_hz,
         tracker_to_platform=t2p,
@@ -767,6 +1170,7 @@ def simulate_dataset(
             "lift-off. Position/velocity: overhead tracker frame; force/torque: F/T sensor frame under the "
             "platform (z parallel to the platform, across the path). Generated by forcelfd.simulate "
             f"(seed {int(seed)}); see data/raw/README.md."
+            + description_scenario
         ),
         extra=extra,
     )
@@ -781,6 +1185,7 @@ def write_simulated_dataset(
     overwrite: bool = False,
     *,
     config: SimulationConfig | None = None,
+    scenario: str | Scenario | Mapping = "paper",
 ) -> list[Path]:
     """Simulate (:func:`simulate_dataset`) and write a dataset folder with :func:`forcelfd.data.write_dataset`.
 
@@ -789,8 +1194,8 @@ def write_simulated_dataset(
     out : path-like
         Destination folder; a non-empty folder is refused unless ``overwrite`` (other files in it, such as a
         README.md, are left alone; CSV files of an earlier, larger dataset are not removed).
-    seed, n_users, n_trials, config
-        As :func:`simulate_dataset`.
+    seed, n_users, n_trials, config, scenario
+        As :func:`simulate_dataset` (``scenario`` default ``"paper"``: ``data/raw``).
     overwrite : bool
         Allow writing into a non-empty folder.
 
@@ -804,8 +1209,63 @@ def write_simulated_dataset(
     ForceLfDError
         If the folder is not empty and ``overwrite`` is false, or an argument is invalid.
     """
-    demos, md = simulate_dataset(seed=seed, n_users=n_users, n_trials=n_trials, config=config)
+    demos, md = simulate_dataset(seed=seed, n_users=n_users, n_trials=n_trials, config=config, scenario=scenario)
     return write_dataset(out, demos, md, decimals=CSV_DECIMALS, overwrite=overwrite)
+
+
+def scenario_demonstrations(
+    name: str | Scenario | Mapping = "paper",
+    seed: int = 0,
+    n_users: int = 10,
+    n_trials: int = 3,
+    *,
+    config: SimulationConfig | None = None,
+    rounded: bool = True,
+) -> list[Demonstration]:
+    """A scenario's demonstrations in memory, as :func:`forcelfd.load_demonstrations` would read them back.
+
+    Nothing is written.  With the defaults the values equal those of the committed folder (``data/raw`` for
+    ``"paper"``, ``data/raw/scenarios/<name>`` otherwise) to the CSV's precision (:data:`CSV_DECIMALS`).  About
+    0.3 s for 10 x 3 trials.
+
+    Parameters
+    ----------
+    name : str, Scenario or dict
+        A scenario (see :func:`simulate_dataset`): ``"paper"``, ``"timing"``, ``"two-routes"`` or parameters.
+    seed, n_users, n_trials, config
+        As :func:`simulate_dataset`.
+    rounded : bool
+        Round ``t`` and the values to the CSV's decimals (default), so that the data are those a learner gets
+        from the files; False keeps full precision.
+
+    Returns
+    -------
+    list of Demonstration
+        As :func:`simulate_dataset`'s (tracker and sensor frames; ``meta`` with the calibration frames,
+        ``ground_truth`` and ``true_signals``).
+
+    Raises
+    ------
+    ForceLfDError
+        For an unknown scenario (the message lists :data:`SCENARIOS`) or bad counts.
+    """
+    demos, _ = simulate_dataset(seed=seed, n_users=n_users, n_trials=n_trials, config=config, scenario=name)
+    if not rounded:
+        return demos
+    return [d.replace(t=_as_written(d.t, CSV_DECIMALS["t"]),
+                      values=np.column_stack([_as_written(d.values[:, j], _COLUMN_DECIMALS[j])
+                                              for j in range(len(_COLUMNS))]))
+            for d in demos]
+
+
+#: Decimals of each of :data:`_COLUMNS` in the CSV files.
+_COLUMN_DECIMALS: tuple[int, ...] = tuple(CSV_DECIMALS[m] for m in ("position", "velocity", "force", "torque")
+                                          for _ in range(3))
+
+
+def _as_written(x: np.ndarray, decimals: int) -> np.ndarray:
+    """``x`` as the CSV writer formats it and the reader parses it back (exact decimal rounding)."""
+    return np.array([float(f"{v:.{decimals}f}") for v in x])
 
 
 def load_ground_truth(folder: str | os.PathLike[str]) -> dict[str, dict]:
