@@ -75,7 +75,8 @@ METRICS: dict[str, str] = {
     "reference's| x 100",
     "press_width_err_pct": "press width error [% of the movement]: |FWHM of the generated force-magnitude press - "
     "reference's| x 100, FWHM in normalised time",
-    "jerk_rms_mm_s3": "RMS jerk of the dense robot reference [mm/s^3]: time-weighted RMS of the jerk vector's norm",
+    "jerk_rms_mm_s3": "RMS jerk of the dense robot reference [mm/s^3]: time-weighted RMS of the jerk vector's norm "
+    "(compare at one sampling rate: it grows with the rate for a C1 interpolant such as PCHIP)",
     "swept_area_mm2": "swept error area [mm^2] (SEDS): summed areas of the quadrilaterals between consecutive "
     "time-paired points (2-D, LASA)",
     "velocity_err_mm_s": "velocity error [mm/s]: RMS over time-paired points of the velocity difference's norm "
@@ -289,8 +290,10 @@ def dtw_distance(reference: np.ndarray, generated: np.ndarray) -> float:
     """DTW distance: mean Euclidean point distance along the optimal warping path [the arrays' unit].
 
     The path minimises the summed point distance (see :func:`dtw_path`); the distance is that sum divided by the
-    path length, so it reads as a typical point-to-point error.  Symmetric; 0 for a curve and any copy of it
-    with points repeated (a re-timing).
+    path length, so it reads as a typical point-to-point error.  0 for a curve and any copy of it with points
+    repeated (a re-timing), but not invariant to re-timing in general (a repeated point adds a pair to the
+    path).  The summed cost is symmetric, and so is the distance unless optimal paths of different lengths tie
+    (the tie rule of :func:`dtw_path` then decides).
 
     Parameters
     ----------
