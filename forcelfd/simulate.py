@@ -47,12 +47,13 @@ the ground truth.
   hurried or hesitant demonstrators.  (1) Each moving segment of the slide (lead-in, ascent, the two halves of
   the top, descent, lead-out) gets its own per-trial speed factor, and the approach and retreat durations one
   each: log-normal with log-sd ``segment_speed_cv`` = 0.25 (clipped at 2.5 sigma, factors 0.54-1.87; CV of the
-  factor ~0.24).  This replaces the paper's segment CV 0.05; the trial speed (CV 0.06) is kept.  (2) 0-2
-  hesitations per trial (``hesitation_count_range``, uniform integer): a near-stop at ``hesitation_speed_ratio
-  _range`` = 0-10 % of the trial's speed lasting ``hesitation_duration_range_s`` = 0.1-0.4 s, with
+  factor ~0.25).  This replaces the paper's segment CV 0.05; the trial speed (CV 0.06) is kept.  (2) 0-2
+  hesitations per trial (``hesitation_count_range``, uniform integer): a near-stop at 0-10 % of the trial's
+  speed (``hesitation_speed_ratio_range``) lasting ``hesitation_duration_range_s`` = 0.1-0.4 s, with
   minimum-jerk slowing into and out of it, at a uniformly drawn place of the moving segments at least
-  ``hesitation_margin_mm`` = 8 mm from the path's corners, the press creep and each other.  The hand sticks
-  there (friction, no sideways sub-movements), as in a stop at the X, but without a press.  (3) The press
+  ``hesitation_margin_mm`` = 8 mm from the path's corners, the press creep and each other.  At the slowest the
+  tip sticks (friction gives way to the tool's push) and the sideways sub-movements pause, as in a stop at the
+  X, but the normal force stays at its base level.  (3) The press
   lasts ``press_duration_range_s`` = 0.8-3 s, uniform per trial (the user's press duration is not used); its
   creep (70 % of it) covers at most ``max_creep_length_mm`` = 20 mm, so long presses creep more slowly.
 * ``"two-routes"`` (:class:`TwoRoutesScenario`): multi-modal demonstrations.  The obstacle is a prism wide
@@ -68,9 +69,11 @@ the ground truth.
   the start*: a demonstrator places the tool at Point 1 leaning towards the lane they are about to take: the
   touchdown point's lateral offset gains ``start_lean_mm`` = 4 mm towards the chosen lane, with a per-trial
   std ``start_lean_std_mm`` = 4 mm (clipped at 2 sigma), on top of the paper's user/trial offsets (~1.6 mm).
-  The lean fades out with the lateral transition.  So the side of the first contact sample predicts the route
-  in about 80 % of trials (Phi(4 / sqrt(4^2 + 1.6^2 + wobble))), the hovering start before the approach
-  (+-5 mm uniform lateral scatter added) somewhat less.
+  The lean fades out with the lateral transition.  So the side of the first contact sample (relative to the
+  line) predicts the route in about 80 % of trials (measured: 80 +- 9 % over seeds 0-19, 22 of 30 for seed 0);
+  the hovering start before the approach (+-5 mm uniform lateral scatter added) somewhat less (seed 0: 21 of
+  30).  The timing of ``two-routes`` is the paper's (same draws), so its contact lengths are those of
+  ``data/raw``.
 
 The calibration transforms tracker->platform and sensor->platform go into the metadata ``frames``.  The ground
 truth of each trial (contact start/stop sample, press time, the demonstrator's style, noise-free signals) is
@@ -508,7 +511,7 @@ class TimingScenario(_ScenarioBase):
     name: ClassVar[str] = "timing"
 
     #: Log-sd of each trial's speed factor per moving segment of the slide and of the approach and retreat
-    #: durations [-] (log-normal, clipped at 2.5 sigma: factors 0.54-1.87 at 0.25; CV of the factor ~0.24).
+    #: durations [-] (log-normal, clipped at 2.5 sigma: factors 0.54-1.87 at 0.25; CV of the factor ~0.25).
     segment_speed_cv: float = 0.25
     #: Number of hesitations per trial, uniform integer, both ends included [-].
     hesitation_count_range: tuple[int, int] = (0, 2)
