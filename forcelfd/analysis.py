@@ -97,7 +97,7 @@ def dataset_statistics(
     pre = list(preprocessed) if preprocessed is not None else [preprocess(d, cfg.preprocess) for d in demos]
     if len(pre) != len(demos):
         raise ForceLfDError("dataset_statistics: preprocessed must hold one demonstration per raw one")
-    model = ForceLfD(cfg).fit(pre, preprocessed=True)
+    model = ForceLfD(cfg).fit(pre)
     rates = np.concatenate([1.0 / np.diff(d.t) for d in demos if d.n_samples > 1])
     out: dict = {
         "n_trials": len(demos),
@@ -468,3 +468,18 @@ def reduction_pct(base: float, new: float) -> float:
     if not base or not np.isfinite(base):
         raise ForceLfDError(f"reduction_pct: base must be a finite non-zero number, got {base!r}")
     return 100.0 * (1.0 - float(new) / float(base))
+
+
+def reduction_from_pct(baseline, new):
+    """Relative reduction from ``baseline`` to ``new`` in percent, ``100 (1 - new / baseline)``.
+
+    The argument order is in the name: *from* the baseline *to* the new value (positive = ``new`` is lower, as
+    the paper reports its RMSE reductions).  Scalars give a float; arrays or Series broadcast.
+    """
+    base = np.asarray(baseline, dtype=float)
+    if np.any(~np.isfinite(base)) or np.any(base == 0):
+        raise ForceLfDError(f"reduction_from_pct: baseline must be finite and non-zero, got {baseline!r}")
+    out = 100.0 * (1.0 - np.asarray(new, dtype=float) / base)
+    if isinstance(new, pd.Series):
+        return pd.Series(out, index=new.index, name=new.name)
+    return float(out) if np.ndim(out) == 0 else out

@@ -1,8 +1,8 @@
 """Baseline trajectory learners to compare the HMM method with (the comparison the paper does not make).
 
-Three standard learners from demonstration, each with the interface of :class:`forcelfd.pipeline.ForceLfD`
-that the evaluation uses: ``fit(demos, preprocessed=True)`` on preprocessed demonstrations and
-``generate(tau)`` returning a DataFrame with columns ``t`` [s], ``tau`` and one per learned feature in
+Three standard learners from demonstration, each a :class:`forcelfd.learner.TrajectoryLearner` (the
+interface every learner shares): ``fit(demos)`` on raw or preprocessed demonstrations and
+``generate(tau, start=...)`` returning a DataFrame with columns ``t`` [s], ``tau`` and one per learned feature in
 physical units (mm, mm/s, N, N·m), so :func:`forcelfd.metrics.position_rmse` and
 :func:`~forcelfd.metrics.force_rmse` apply to their output unchanged.
 
@@ -16,8 +16,7 @@ physical units (mm, mm/s, N, N·m), so :func:`forcelfd.metrics.position_rmse` an
 Each learns every magnitude it is given (``magnitudes``, as :class:`~forcelfd.pipeline.PipelineConfig`;
 position is required), works in normalised time ``tau`` (0 at the first sample, 1 at the last), and
 generates ``t = tau * train_duration_`` with ``train_duration_`` the mean training duration.  Raw
-demonstrations must be preprocessed first (:func:`forcelfd.preprocess.preprocess` or
-``ForceLfD(config).preprocess``), or passed with ``preprocessed=False`` and a ``preprocess_config``.
+demonstrations are preprocessed with ``preprocess_config``; preprocessed ones are used as they are.
 
 All features are standardised internally (zero mean, unit standard deviation over the training samples) so
 that regularisation and covariances do not depend on the units, and the output is transformed back.
@@ -27,27 +26,30 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from .data import MAGNITUDES, Demonstration
+from .data import Demonstration
 from .errors import ForceLfDError
-from .preprocess import PreprocessConfig, preprocess
+from .learner import TrajectoryLearner, blend_start, check_magnitudes, check_start, check_tau, select_columns
+from .preprocess import PreprocessConfig, ensure_preprocessed
 
-__all__ = ["BASELINES", "GMRTrajectory", "MeanTrajectory", "ProMPTrajectory", "TrajectoryLearner"]
+__all__ = ["BASELINES", "GMRTrajectory", "MeanTrajectory", "ProMPTrajectory", "TimeLearner", "check_tau"]
 
-_TAU_SLACK = 1e-9
+_ALL = ("position", "velocity", "force", "torque")
 
 
-def _check_int(name: str, value: object, minimum: int) -> int:
+def check_int(name: str, value: object, minimum: int) -> int:
+    """``value`` as an int, or a :class:`ForceLfDError` naming the parameter when it is not an integer >= minimum."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise ForceLfDError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
-def _check_float(name: str, value: object, minimum: float, strict: bool = False) -> float:
+def check_float(name: str, value: object, minimum: float, strict: bool = False) -> float:
+    """``value`` as a float, or a :class:`ForceLfDError` when it is not a finite number >= (or >) minimum."""
     ok = not isinstance(value, bool) and isinstance(value, int | float | np.integer | np.floating)
     ok = ok and bool(np.isfinite(value)) and (value > minimum if strict else value >= minimum)
     if not ok:
@@ -56,19 +58,7 @@ def _check_float(name: str, value: object, minimum: float, strict: bool = False)
     return float(value)
 
 
-def _check_magnitudes(magnitudes: Sequence[str] | str) -> tuple[str, ...]:
-    mags = (magnitudes,) if isinstance(magnitudes, str) else tuple(magnitudes)
-    bad = [m for m in mags if m not in MAGNITUDES]
-    if bad or not mags:
-        raise ForceLfDError(f"magnitudes: unknown {bad!r}; expected some of {', '.join(MAGNITUDES)}")
-    if "position" not in mags:
-        raise ForceLfDError("magnitudes must include 'position' (the trajectory to learn)")
-    if len(set(mags)) != len(mags):
-        raise ForceLfDError(f"magnitudes lists a magnitude twice: {list(mags)}")
-    return tuple(m for m in MAGNITUDES if m in mags)  # canonical order, as the demonstrations' columns
-
-
-def _single_thread():
+def single_thread():
     """A context limiting BLAS/OpenMP to one thread (threadpoolctl, a scikit-learn dependency), if available."""
     try:
         from threadpoolctl import threadpool_limits
@@ -77,28 +67,21 @@ def _single_thread():
     return threadpool_limits(1)
 
 
-def check_tau(tau: object, where: str = "generate") -> np.ndarray:
-    """Validate normalised times: a finite, non-empty 1-D array within [0, 1]; returns it as float, shape (n,)."""
-    try:
-        arr = np.asarray(tau, dtype=float)
-    except (TypeError, ValueError):
-        raise ForceLfDError(f"{where}: tau must be a 1-D array of normalised times (numbers in 0-1)") from None
-    if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
-        raise ForceLfDError(f"{where}: tau must be a non-empty, finite 1-D array of normalised times")
-    if arr.min() < -_TAU_SLACK or arr.max() > 1 + _TAU_SLACK:
-        raise ForceLfDError(f"{where}: tau must lie in [0, 1] (normalised time), got {arr.min():g}..{arr.max():g}")
-    return np.clip(arr, 0.0, 1.0)
+class TimeLearner(TrajectoryLearner):
+    """Common machinery of the learners that regress features on normalised time.
 
-
-class TrajectoryLearner:
-    """Common machinery of the baselines: input checks, feature selection, standardisation, output frame.
+    Input checks, feature selection, standardisation, start conditioning and the output frame.  Subclasses
+    implement ``_validate()`` (check their own constructor parameters, called by :meth:`fit`), ``_fit(taus,
+    values)`` on standardised values and ``_predict(tau)``; they may override ``_predict_given_start(tau, z0)``
+    (default: :func:`forcelfd.learner.blend_start`).
 
     Parameters
     ----------
     magnitudes : sequence of str
         Magnitudes to learn, from ``position, velocity, force, torque`` (position required).
     preprocess_config : PreprocessConfig, optional
-        Used by ``fit(..., preprocessed=False)``.
+        Applied by :meth:`fit` to raw demonstrations (None: the defaults); preprocessed demonstrations must
+        have been preprocessed with it when it is given.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -110,47 +93,28 @@ class TrajectoryLearner:
     fit_seconds_ : float
     """
 
-    #: Short name used by :mod:`forcelfd.compare`.
     name = "base"
 
-    def __init__(self, magnitudes: Sequence[str] = ("position", "velocity", "force", "torque"),
-                 preprocess_config: PreprocessConfig | None = None) -> None:
-        self.magnitudes = _check_magnitudes(magnitudes)
-        if preprocess_config is not None and not isinstance(preprocess_config, PreprocessConfig):
-            raise ForceLfDError("preprocess_config must be a PreprocessConfig")
+    def __init__(self, magnitudes: Sequence[str] = _ALL, preprocess_config: PreprocessConfig | None = None) -> None:
+        self.magnitudes = magnitudes
         self.preprocess_config = preprocess_config
 
+    def _validate(self) -> None:
+        """Check the subclass's own parameters (raise :class:`ForceLfDError`)."""
+
     # ------------------------------------------------------------------ input
-    def _prepare(self, demos: Sequence[Demonstration], preprocessed: bool) -> list[Demonstration]:
-        if isinstance(demos, Demonstration):
-            demos = [demos]
-        try:
-            demos = list(demos)
-        except TypeError:
-            raise ForceLfDError("expected a sequence of Demonstration objects") from None
-        if not demos:
-            raise ForceLfDError("no demonstrations to learn from")
+    def _prepare(self, demos: Sequence[Demonstration]) -> list[Demonstration]:
+        self.magnitudes_ = check_magnitudes(self.magnitudes)
+        if self.preprocess_config is not None and not isinstance(self.preprocess_config, PreprocessConfig):
+            raise ForceLfDError("preprocess_config must be a PreprocessConfig")
+        self._validate()
+        demos = ensure_preprocessed(demos, self.preprocess_config, where=f"{type(self).__name__}.fit")
+        cols = select_columns(demos, self.magnitudes_)
         for d in demos:
-            if not isinstance(d, Demonstration):
-                raise ForceLfDError(f"expected Demonstration objects, got {type(d).__name__}")
-        if not preprocessed:
-            demos = [preprocess(d, self.preprocess_config) for d in demos]
-        cols: list[str] = []
-        for m in self.magnitudes:
-            axes = demos[0].axes(m)
-            if not axes:
-                raise ForceLfDError(
-                    f"{demos[0].label}: has no {m} data, but magnitudes include it "
-                    f"(set magnitudes to a subset of {', '.join(demos[0].magnitudes)})"
-                )
-            cols.extend(axes)
-        for d in demos:
-            missing = [c for c in cols if c not in d.columns]
-            if missing:
-                raise ForceLfDError(f"{d.label}: lacks column(s) {', '.join(missing)} that the others have")
             if d.n_samples < 2 or d.duration <= 0:
                 raise ForceLfDError(f"{d.label}: needs at least 2 samples spanning a positive duration")
-        self.columns_ = tuple(cols)
+        self.columns_ = cols
+        self.preprocess_config_ = self.preprocess_config
         return demos
 
     def _standardise_fit(self, X: np.ndarray) -> np.ndarray:
@@ -159,21 +123,20 @@ class TrajectoryLearner:
         self.scale_ = np.where(scale > 0, scale, 1.0)
         return (X - self.mean_) / self.scale_
 
-    def fit(self, demos: Sequence[Demonstration], *, preprocessed: bool = True) -> TrajectoryLearner:
+    def fit(self, demos: Sequence[Demonstration]) -> TimeLearner:
         """Learn from demonstrations.
 
         Parameters
         ----------
         demos : sequence of Demonstration
-            Preprocessed demonstrations (or raw ones with ``preprocessed=False``, preprocessed with
-            ``preprocess_config``).
+            Raw (preprocessed here with ``preprocess_config``) or preprocessed demonstrations.
 
         Returns
         -------
         self
         """
         t0 = time.perf_counter()
-        demos = self._prepare(demos, preprocessed)
+        demos = self._prepare(demos)
         self.n_demos_ = len(demos)
         self.train_duration_ = float(np.mean([d.duration for d in demos]))
         self.sample_counts_ = np.array([d.n_samples for d in demos])
@@ -187,6 +150,10 @@ class TrajectoryLearner:
     def _predict(self, tau: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def _predict_given_start(self, tau: np.ndarray, z0: np.ndarray) -> np.ndarray:
+        """The prediction conditioned on a (standardised) start state; default :func:`blend_start`."""
+        return blend_start(tau, self._predict(tau), self._predict(np.zeros(1))[0], z0)
+
     def _check_fitted(self) -> None:
         if not hasattr(self, "columns_") or not hasattr(self, "train_duration_"):
             raise ForceLfDError(f"this {type(self).__name__} is not fitted: call fit first")
@@ -195,18 +162,13 @@ class TrajectoryLearner:
         if tau is not None and n_points is not None:
             raise ForceLfDError("generate: give tau or n_points, not both")
         if tau is None:
-            n = _check_int("n_points", n_points, 2) if n_points is not None else int(np.mean(self.sample_counts_))
+            n = check_int("n_points", n_points, 2) if n_points is not None else int(np.mean(self.sample_counts_))
             return np.linspace(0.0, 1.0, max(n, 2))
         return check_tau(tau)
 
-    def _frame(self, tau: np.ndarray, X: np.ndarray) -> pd.DataFrame:
-        df = pd.DataFrame(X, columns=list(self.columns_))
-        df.insert(0, "tau", tau)
-        df.insert(0, "t", tau * self.train_duration_)
-        return df
-
     # ---------------------------------------------------------------- output
-    def generate(self, tau: np.ndarray | None = None, *, n_points: int | None = None) -> pd.DataFrame:
+    def generate(self, tau: np.ndarray | None = None, *, n_points: int | None = None,
+                 start: Mapping[str, float] | np.ndarray | None = None) -> pd.DataFrame:
         """The learned trajectory at normalised times.
 
         Parameters
@@ -215,6 +177,9 @@ class TrajectoryLearner:
             Normalised times in [0, 1] (e.g. a held-out trial's key-point times).
         n_points : int, optional
             Without ``tau``: this many uniformly spaced times (default: the mean training sample count).
+        start : mapping or ndarray of shape (n_features,), optional
+            The measured start state (physical units, see :func:`forcelfd.learner.check_start`); the
+            trajectory is conditioned on it (each learner documents how).
 
         Returns
         -------
@@ -224,14 +189,16 @@ class TrajectoryLearner:
         """
         self._check_fitted()
         tau = self._tau(tau, n_points)
-        return self._frame(tau, self._predict(tau) * self.scale_ + self.mean_)
+        s = check_start(start, self.columns_)
+        Z = self._predict(tau) if s is None else self._predict_given_start(tau, (s - self.mean_) / self.scale_)
+        return self._frame(tau, Z * self.scale_ + self.mean_, self.train_duration_)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(magnitudes={list(self.magnitudes)})"
+        return f"{type(self).__name__}(magnitudes={list(check_magnitudes(self.magnitudes))})"
 
 
 # ===================================================================== mean
-class MeanTrajectory(TrajectoryLearner):
+class MeanTrajectory(TimeLearner):
     """The time-normalised mean of the demonstrations.
 
     Each demonstration is interpolated linearly at a common grid of normalised times, the interpolated
@@ -260,24 +227,55 @@ class MeanTrajectory(TrajectoryLearner):
 
     name = "mean"
 
-    def __init__(self, magnitudes: Sequence[str] = ("position", "velocity", "force", "torque"),
-                 n_grid: int | None = None, preprocess_config: PreprocessConfig | None = None) -> None:
+    def __init__(self, magnitudes: Sequence[str] = _ALL, n_grid: int | None = None,
+                 start_conditioning: str = "regression", start_ridge: float = 0.1,
+                 preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
-        self.n_grid = None if n_grid is None else _check_int("n_grid", n_grid, 2)
+        self.n_grid = n_grid
+        self.start_conditioning = start_conditioning
+        self.start_ridge = start_ridge
+
+    def _validate(self) -> None:
+        if self.n_grid is not None:
+            check_int("n_grid", self.n_grid, 2)
+        if self.start_conditioning not in ("regression", "offset"):
+            raise ForceLfDError(f"start_conditioning must be 'regression' or 'offset', got {self.start_conditioning!r}")
+        check_float("start_ridge", self.start_ridge, 0.0)
 
     def _fit(self, taus, values) -> None:
         self.grid_ = np.unique(np.concatenate(taus)) if self.n_grid is None else np.linspace(0.0, 1.0, self.n_grid)
         self.mean_ = np.zeros(len(self.columns_))
         self.scale_ = np.ones(len(self.columns_))
-        stack = np.stack([_interp_columns(self.grid_, tau, X) for tau, X in zip(taus, values, strict=True)])
+        stack = np.stack([interp_columns(self.grid_, tau, X) for tau, X in zip(taus, values, strict=True)])
         self.mean_trajectory_ = stack.mean(axis=0)
         self.std_trajectory_ = stack.std(axis=0)
+        # Start-offset regression: ridge regression of each demonstration's deviation from the mean at every
+        # grid time on its (standardised) deviation at the start.
+        starts = np.stack([X[0] for X in values])  # (n_demos, F): each demonstration's own first sample
+        self.start_mean_ = starts.mean(axis=0)
+        s0 = starts.std(axis=0)
+        self.start_scale_ = np.where(s0 > 0, s0, 1.0)
+        Z0 = (starts - self.start_mean_) / self.start_scale_
+        dev = (stack - self.mean_trajectory_).reshape(len(values), -1)
+        n, F = Z0.shape
+        A = Z0.T @ Z0 / n + self.start_ridge * np.eye(F)
+        self.start_gain_ = np.linalg.solve(A, Z0.T @ dev / n).reshape(F, *stack.shape[1:])  # (F, G, F)
 
     def _predict(self, tau: np.ndarray) -> np.ndarray:
-        return _interp_columns(tau, self.grid_, self.mean_trajectory_)
+        return interp_columns(tau, self.grid_, self.mean_trajectory_)
+
+    def _predict_given_start(self, tau: np.ndarray, z0: np.ndarray) -> np.ndarray:
+        """Regression (default): ``mean(tau) + gain(tau) (x0 - mean start) / sd start``, the gain the ridge
+        regression (``start_ridge`` on the standardised start's correlation matrix) of the training
+        demonstrations' deviations on their starts; ``offset``: :func:`~forcelfd.learner.blend_start`."""
+        if self.start_conditioning == "offset":
+            return super()._predict_given_start(tau, z0)
+        d0 = (z0 - self.start_mean_) / self.start_scale_  # mean_/scale_ are 0/1 here: z0 is physical
+        shift = np.einsum("f,fgd->gd", d0, self.start_gain_)
+        return interp_columns(tau, self.grid_, self.mean_trajectory_ + shift)
 
 
-def _interp_columns(x_new: np.ndarray, x: np.ndarray, Y: np.ndarray) -> np.ndarray:
+def interp_columns(x_new: np.ndarray, x: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """Linear interpolation of each column of ``Y`` (n, k) from ``x`` (n,) to ``x_new`` (m,); shape (m, k).
 
     Vectorised over columns: one ``searchsorted`` and one weighted sum (``x`` non-decreasing).
@@ -290,7 +288,7 @@ def _interp_columns(x_new: np.ndarray, x: np.ndarray, Y: np.ndarray) -> np.ndarr
 
 
 # ====================================================================== GMR
-class GMRTrajectory(TrajectoryLearner):
+class GMRTrajectory(TimeLearner):
     """Gaussian mixture regression on normalised time.
 
     A Gaussian mixture with ``n_components`` full-covariance components (scikit-learn ``GaussianMixture``,
@@ -333,15 +331,22 @@ class GMRTrajectory(TrajectoryLearner):
 
     name = "gmr"
 
-    def __init__(self, magnitudes: Sequence[str] = ("position", "velocity", "force", "torque"),
-                 n_components: int = 10, seed: int = 0, reg_covar: float = 1e-6, max_iter: int = 200,
-                 tol: float = 1e-3, preprocess_config: PreprocessConfig | None = None) -> None:
+    def __init__(self, magnitudes: Sequence[str] = _ALL, n_components: int = 10, seed: int = 0,
+                 reg_covar: float = 1e-6, max_iter: int = 200, tol: float = 1e-3,
+                 preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
-        self.n_components = _check_int("n_components", n_components, 1)
-        self.seed = _check_int("seed", seed, 0)
-        self.reg_covar = _check_float("reg_covar", reg_covar, 0.0, strict=True)
-        self.max_iter = _check_int("max_iter", max_iter, 1)
-        self.tol = _check_float("tol", tol, 0.0, strict=True)
+        self.n_components = n_components
+        self.seed = seed
+        self.reg_covar = reg_covar
+        self.max_iter = max_iter
+        self.tol = tol
+
+    def _validate(self) -> None:
+        check_int("n_components", self.n_components, 1)
+        check_int("seed", self.seed, 0)
+        check_float("reg_covar", self.reg_covar, 0.0, strict=True)
+        check_int("max_iter", self.max_iter, 1)
+        check_float("tol", self.tol, 0.0, strict=True)
 
     def _fit(self, taus, values) -> None:
         try:
@@ -358,7 +363,7 @@ class GMRTrajectory(TrajectoryLearner):
                               max_iter=self.max_iter, tol=self.tol, random_state=self.seed)
         # Small problem (thousands of samples, ~13 dimensions): BLAS/OpenMP threads only add overhead
         # (measured ~8x slower with 2 threads on a busy 2-core machine), so fit single-threaded.
-        with _single_thread():
+        with single_thread():
             gmm.fit(np.column_stack([tau, Z]))
         self.weights_ = gmm.weights_
         self.means_ = gmm.means_
@@ -389,7 +394,7 @@ class GMRTrajectory(TrajectoryLearner):
 
 
 # ==================================================================== ProMP
-class ProMPTrajectory(TrajectoryLearner):
+class ProMPTrajectory(TimeLearner):
     """Probabilistic movement primitives with a normalised Gaussian radial basis over normalised time.
 
     Basis: ``n_basis`` Gaussians ``b_j(tau) = exp(-(tau - c_j)^2 / (2 h^2))`` with centres ``c_j`` evenly
@@ -428,12 +433,17 @@ class ProMPTrajectory(TrajectoryLearner):
 
     name = "promp"
 
-    def __init__(self, magnitudes: Sequence[str] = ("position", "velocity", "force", "torque"), n_basis: int = 20,
-                 width: float = 1.0, ridge: float = 1e-6, preprocess_config: PreprocessConfig | None = None) -> None:
+    def __init__(self, magnitudes: Sequence[str] = _ALL, n_basis: int = 20, width: float = 1.0, ridge: float = 1e-6,
+                 preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
-        self.n_basis = _check_int("n_basis", n_basis, 2)
-        self.width = _check_float("width", width, 0.0, strict=True)
-        self.ridge = _check_float("ridge", ridge, 0.0)
+        self.n_basis = n_basis
+        self.width = width
+        self.ridge = ridge
+
+    def _validate(self) -> None:
+        check_int("n_basis", self.n_basis, 2)
+        check_float("width", self.width, 0.0, strict=True)
+        check_float("ridge", self.ridge, 0.0)
 
     def basis(self, tau: np.ndarray) -> np.ndarray:
         """Normalised basis functions at normalised times, shape (n, n_basis); rows sum to 1."""
@@ -465,6 +475,26 @@ class ProMPTrajectory(TrajectoryLearner):
     def _predict(self, tau: np.ndarray) -> np.ndarray:
         return self.basis(tau) @ self.mean_weights_
 
+    def conditioned_weights(self, z0: np.ndarray) -> np.ndarray:
+        """Mean weights conditioned on the standardised state ``z0`` at ``tau = 0``, shape (n_basis, n_features).
+
+        Gaussian conditioning of the weight distribution on the observation ``y0 = Psi0 w + e``,
+        ``e ~ N(0, diag(noise_var_) + 1e-6)``: ``mu_w + Sigma_w Psi0^T (Psi0 Sigma_w Psi0^T + Sigma_e)^-1
+        (y0 - Psi0 mu_w)`` (Paraschos et al., 2013), ``Psi0 = phi(0)^T kron I_D``.
+        """
+        B, D = self.mean_weights_.shape
+        phi0 = self.basis(np.zeros(1))[0]  # (B,)
+        Psi = np.kron(phi0[:, None], np.eye(D)).T  # (D, B*D), row-major flattening (basis major)
+        S = self.cov_weights_
+        mu = self.mean_weights_.reshape(-1)
+        G = Psi @ S @ Psi.T + np.diag(self.noise_var_ + 1e-6)
+        gain = S @ Psi.T @ np.linalg.solve(G, np.eye(D))
+        return (mu + gain @ (z0 - Psi @ mu)).reshape(B, D)
+
+    def _predict_given_start(self, tau: np.ndarray, z0: np.ndarray) -> np.ndarray:
+        """ProMP conditioning on the start (:meth:`conditioned_weights`)."""
+        return self.basis(tau) @ self.conditioned_weights(z0)
+
     def generate_std(self, tau: np.ndarray | None = None, *, n_points: int | None = None,
                      noise: bool = False) -> pd.DataFrame:
         """Standard deviation of the trajectory distribution at normalised times (physical units).
@@ -493,11 +523,11 @@ class ProMPTrajectory(TrajectoryLearner):
         var = np.einsum("ni,dij,nj->nd", Phi, cov_dd, Phi)
         if noise:
             var = var + self.noise_var_[None, :]
-        return self._frame(tau, np.sqrt(np.maximum(var, 0.0)) * self.scale_)
+        return self._frame(tau, np.sqrt(np.maximum(var, 0.0)) * self.scale_, self.train_duration_)
 
 
 #: The baselines by short name.
-BASELINES: dict[str, type[TrajectoryLearner]] = {
+BASELINES: dict[str, type[TimeLearner]] = {
     "mean": MeanTrajectory,
     "gmr": GMRTrajectory,
     "promp": ProMPTrajectory,

@@ -114,7 +114,7 @@ def cmd_train(args) -> int:
     cfg = _variant(_config(args.config), args.variant, args.config is not None)
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
     model = ForceLfD(_fit_magnitudes(cfg, demos, args.config is not None))
-    model.fit(demos, preprocessed=True)
+    model.fit(demos)
     model.save(args.out)
     s = model.summary()
     print(f"trained on {s['n_demos']} demonstrations: {s['features']} features, {s['n_states']} states, "
@@ -153,7 +153,7 @@ def cmd_evaluate(args) -> int:
     if args.methods:
         from .compare import compare_methods, summarise
 
-        df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg, preprocessed=True)
+        df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg)
         _write_csv(df, args.out)
         summary = summarise(df)
         print(summary.reset_index().to_string(index=False, float_format=lambda v: f"{v:.3f}"))
@@ -161,7 +161,7 @@ def cmd_evaluate(args) -> int:
         return 0
     from .experiments import evaluate
 
-    df = evaluate(demos, cfg, protocol=args.protocol, preprocessed=True)
+    df = evaluate(demos, cfg, protocol=args.protocol)
     _write_csv(df, args.out)
     print(f"{args.protocol}: {len(df)} fold(s); position RMSE {df['rmse_mm'].mean():.3f} mm "
           f"(sd {df['rmse_mm'].std(ddof=0):.3f}); wrote {args.out}")

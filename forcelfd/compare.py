@@ -31,18 +31,19 @@ the per-dataset table and :func:`rank_methods` the fold-by-fold ranking of the m
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from .baselines import BASELINES
+from . import learners
 from .data import Demonstration
 from .errors import ForceLfDError
-from .experiments import EXPERIMENTS, select_test_trial
-from .metrics import force_rmse, position_rmse
+from .evaluation import GIVEN, Fold, cross_validate, failed_mask, paper_test_trial
+from .learner import TrajectoryLearner
 from .pipeline import ForceLfD, PipelineConfig
+from .preprocess import ensure_preprocessed
+from .presets import ABLATION_STEPS, EXPERIMENTS, VARIANTS
 
 __all__ = [
     "ABLATION_STEPS",
@@ -64,22 +65,12 @@ __all__ = [
 
 #: Method names accepted by :func:`make_method` and :func:`compare_methods`, in reporting order.
 METHODS: tuple[str, ...] = ("mean", "gmr", "promp", "hmm-paper", "hmm")
-#: Evaluation protocols.
-PROTOCOLS: tuple[str, ...] = ("paper", "loo")
+#: Evaluation protocols (splits of :func:`forcelfd.evaluation.make_folds`).
+PROTOCOLS: tuple[str, ...] = ("paper", "loo", "louo")
 #: The paper's decoding procedure (the authors' code: bin centre, MATLAB ``hmmviterbi`` start).
-PAPER_VARIANT: dict[str, object] = {"decode": "center", "start": "matlab"}
-
-#: The ablation from the paper's procedure to forcelfd's best HMM variant: cumulative steps, each a label
-#: and the configuration changes it adds to the previous step.  Measured in notebook 12 (leave-one-out).
-ABLATION_STEPS: tuple[tuple[str, dict[str, object]], ...] = (
-    ("paper (center, matlab)", {}),
-    ("+ centroid decoding", {"decode": "centroid"}),
-    ("+ empirical start", {"start": "empirical"}),
-    ("+ pseudo-emissions 0.1", {"pseudo_emissions": 0.1}),
-)
-
-#: forcelfd's best HMM variant: every step of :data:`ABLATION_STEPS` applied.
-HMM_VARIANT: dict[str, object] = {k: v for _, changes in ABLATION_STEPS for k, v in changes.items()}
+PAPER_VARIANT: dict[str, object] = VARIANTS["paper"]
+#: forcelfd's best HMM variant: every step of :data:`ABLATION_STEPS` applied (:data:`forcelfd.presets.VARIANTS`).
+HMM_VARIANT: dict[str, object] = VARIANTS["hmm"]
 
 
 def default_config() -> PipelineConfig:
@@ -97,85 +88,62 @@ def _config(config: PipelineConfig | Mapping | None) -> PipelineConfig:
     raise ForceLfDError(f"config must be a PipelineConfig, a mapping or None, got {type(config).__name__}")
 
 
-def make_method(name: str, config: PipelineConfig | Mapping | None = None, **kw):
-    """An unfitted learner by name.
+def make_method(name: str, config: PipelineConfig | Mapping | None = None, **kw) -> TrajectoryLearner:
+    """An unfitted learner by name: :func:`forcelfd.learners.make` (``config`` default §3.4).
 
-    Parameters
-    ----------
-    name : str
-        One of :data:`METHODS`.
-    config : PipelineConfig, optional
-        For the HMM methods the configuration (``hmm-paper`` applies :data:`PAPER_VARIANT` to it, ``hmm``
-        :data:`HMM_VARIANT`); for the baselines the source of ``magnitudes`` and the preprocessing.  Default
-        :func:`default_config`.  When the configuration leaves ``sparse`` unset (None), the HMM methods use
-        sparse matrices: the results are identical and Viterbi decoding is several times faster (with
-        pseudo-emissions ~25x, measured on the simulated dataset's ~1600 states).
-    **kw
-        HMM methods: further :class:`~forcelfd.pipeline.PipelineConfig` overrides (applied last).
-        Baselines: constructor arguments (e.g. ``n_components=5``, ``seed=1``, ``n_basis=30``).
-
-    Returns
-    -------
-    ForceLfD or a :class:`~forcelfd.baselines.TrajectoryLearner`
+    For the HMM methods ``config`` is the base configuration (``hmm-paper`` applies the ``paper`` variant,
+    ``hmm`` the ``hmm`` variant; sparse matrices unless set) and ``kw`` further configuration overrides; for
+    the others the source of ``magnitudes`` and ``kw`` constructor arguments (e.g. ``n_components=5``).
     """
-    cfg = _config(config)
-    if name in ("hmm-paper", "hmm"):
-        variant = PAPER_VARIANT if name == "hmm-paper" else HMM_VARIANT
-        speed = {"sparse": True} if cfg.sparse is None else {}
-        return ForceLfD(cfg.replace(**{**speed, **variant, **kw}))
-    if name in BASELINES:
-        try:
-            return BASELINES[name](magnitudes=cfg.magnitudes, preprocess_config=cfg.preprocess, **kw)
-        except TypeError as exc:
-            raise ForceLfDError(f"method {name!r}: {exc}") from None
-    raise ForceLfDError(f"unknown method {name!r}; expected one of {', '.join(METHODS)}")
+    if name not in learners.names():
+        raise ForceLfDError(f"unknown method {name!r}; expected one of {', '.join(learners.names())}")
+    return learners.make(name, _config(config), **kw)
 
 
-def _preprocessed(demos: Sequence[Demonstration], cfg: PipelineConfig, preprocessed: bool) -> list[Demonstration]:
+def _dataset(demos: Sequence[Demonstration], cfg: PipelineConfig) -> list[Demonstration]:
     if isinstance(demos, Demonstration):
         raise ForceLfDError("expected a sequence of demonstrations, got one Demonstration")
-    demos = list(demos)
-    for d in demos:
-        if not isinstance(d, Demonstration):
-            raise ForceLfDError(f"expected Demonstration objects, got {type(d).__name__}")
+    demos = ensure_preprocessed(demos, cfg.preprocess, where="compare")
     if len(demos) < 2:
         raise ForceLfDError("a comparison needs at least 2 demonstrations (one to hold out, one to train)")
-    if preprocessed:
-        return demos
-    model = ForceLfD(cfg)
-    return [model.preprocess(d) for d in demos]
+    return demos
 
 
-def fold_indices(demos: Sequence[Demonstration], protocol: str = "paper", config: PipelineConfig | None = None,
-                 *, preprocessed: bool = True) -> list[int]:
-    """The held-out trial of each fold: ``[select_test_trial(...)]`` (paper) or ``0 .. n-1`` (loo)."""
+def fold_indices(demos: Sequence[Demonstration], protocol: str = "paper",
+                 config: PipelineConfig | None = None) -> list[int]:
+    """The held-out trial of each fold: the paper's test trial (selected once per dataset with §3.4's
+    simplification and ``config``'s preprocessing) or ``0 .. n-1`` (loo, louo)."""
+    cfg = _config(config)
     if protocol == "paper":
-        return [select_test_trial(demos, _config(config), preprocessed=preprocessed)]
-    if protocol == "loo":
+        return [paper_test_trial(demos, default_config().replace(preprocess=cfg.preprocess))]
+    if protocol in ("loo", "louo"):
         return list(range(len(demos)))
     raise ForceLfDError(f"unknown protocol {protocol!r}; expected one of {', '.join(PROTOCOLS)}")
 
 
-MethodSpec = Sequence[str] | Mapping[str, Callable[[], object]]
+MethodSpec = Sequence[str] | Mapping[str, Callable[[], TrajectoryLearner] | TrajectoryLearner]
 
 
-def _factories(methods: MethodSpec, cfg: PipelineConfig, seed: int,
-               options: Mapping[str, Mapping] | None) -> dict[str, Callable[[], object]]:
+def _templates(methods: MethodSpec, cfg: PipelineConfig, seed: int,
+               options: Mapping[str, Mapping] | None) -> dict[str, TrajectoryLearner]:
     options = dict(options or {})
     if isinstance(methods, str):
         methods = (methods,)
     if isinstance(methods, Mapping):
-        out = dict(methods)
-        for k, f in out.items():
-            if not callable(f):
-                raise ForceLfDError(f"method {k!r}: expected a callable returning an unfitted learner")
+        out = {}
+        for k, f in methods.items():
+            est = f if isinstance(f, TrajectoryLearner) else (f() if callable(f) else None)
+            if not isinstance(est, TrajectoryLearner):
+                raise ForceLfDError(f"method {k!r}: expected a TrajectoryLearner or a callable returning one")
+            out[k] = est
         return out
     methods = list(methods)
     if not methods:
         raise ForceLfDError("no methods to compare")
-    unknown = [m for m in methods if m not in METHODS]
+    known = learners.names()
+    unknown = [m for m in methods if m not in known]
     if unknown:
-        raise ForceLfDError(f"unknown method(s) {', '.join(map(repr, unknown))}; expected some of {', '.join(METHODS)}")
+        raise ForceLfDError(f"unknown method(s) {', '.join(map(repr, unknown))}; expected some of {', '.join(known)}")
     if len(set(methods)) != len(methods):
         raise ForceLfDError(f"a method is listed twice: {methods}")
     bad = sorted(set(options) - set(methods))
@@ -184,93 +152,65 @@ def _factories(methods: MethodSpec, cfg: PipelineConfig, seed: int,
     out = {}
     for m in methods:
         kw = dict(options.get(m, {}))
-        if m == "gmr":
-            kw.setdefault("seed", seed)
-        make_method(m, cfg, **kw)  # validate now, not in the middle of a run
-        out[m] = (lambda m=m, kw=kw: make_method(m, cfg, **kw))
+        est = make_method(m, cfg, **kw)
+        if "seed" in est.get_params() and "seed" not in kw:
+            est.set_params(seed=seed)
+        out[m] = est
     return out
 
 
-def _same_keypoints(a: PipelineConfig, b: PipelineConfig) -> bool:
-    """True when two configurations simplify a demonstration identically (same scaler and simplifier)."""
-    return (a.magnitudes == b.magnitudes and dict(a.weights) == dict(b.weights) and a.tolerance == b.tolerance
-            and a.simplifier == b.simplifier)
+def _legacy_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """Engine rows in this module's columns: ``rmse_mm`` is the per-axis RMSE, ``rmse_euclidean_mm`` the
+    Euclidean one (both mm), ``seconds`` fit + generate."""
+    out = df.rename(columns={"rmse_axis_mm": "rmse_mm", "rmse_euclid_mm": "rmse_euclidean_mm"})
+    for c in ("rmse_mm", "rmse_euclidean_mm", "force_rmse_n"):
+        if c not in out.columns:
+            out[c] = np.nan
+    out["seconds"] = out["fit_seconds"] + out.get("generate_seconds", pd.Series(0.0, index=out.index)).fillna(0.0)
+    return out
 
 
 def run_fold(demos: Sequence[Demonstration], test_index: int, methods: MethodSpec = METHODS,
-             config: PipelineConfig | Mapping | None = None, *, preprocessed: bool = True, seed: int = 0,
-             method_options: Mapping[str, Mapping] | None = None) -> tuple[list[dict], dict[str, pd.DataFrame]]:
-    """Train every method on all trials but ``test_index`` and generate at the held-out trial's key-point times.
+             config: PipelineConfig | Mapping | None = None, *, seed: int = 0,
+             method_options: Mapping[str, Mapping] | None = None,
+             given: str = "keypoint-times") -> tuple[list[dict], dict[str, pd.DataFrame]]:
+    """Train every method on all trials but ``test_index`` and generate for the held-out trial (one engine fold).
 
     Parameters
     ----------
     demos : sequence of Demonstration
-        The dataset (preprocessed unless ``preprocessed=False``).
+        The dataset (raw or preprocessed).
     test_index : int
         The held-out trial.
-    methods : sequence of str, or mapping of label to a factory
-        Names from :data:`METHODS`, or ``{label: callable returning an unfitted learner}`` (used by
-        :func:`ablation`).
+    methods : sequence of str, or mapping of label to a learner (or a factory)
     config : PipelineConfig, optional
-        Default :func:`default_config`.  Its simplification (magnitudes, weights, tolerance, simplifier)
-        defines the fold's times: the held-out trial's key points under a ForceLfD fitted on the training
-        trials (an HMM method's own fitted model when it simplifies the same way, else one fitted for this).
+        Default :func:`default_config`.  Its simplification defines the key-point times under
+        ``given="keypoint-times"``.
     seed : int
         Seed of the random methods (GMR's initialisation).
     method_options : mapping, optional
         Per-method keyword arguments for :func:`make_method`, e.g. ``{"gmr": {"n_components": 5}}``.
+    given : str
+        What the learners are given of the held-out trial (:data:`forcelfd.evaluation.GIVEN`).
 
     Returns
     -------
     rows : list of dict
-        One per method: ``method, test_index, test_trial, n_points, rmse_mm, rmse_euclidean_mm,
+        One per method: ``method, test_index, test_trial, n_points, rmse_mm (per axis), rmse_euclidean_mm,
         force_rmse_n`` (NaN when the method does not generate force), ``seconds`` (fit + generate) and
-        ``error`` (empty, or the message of the :class:`~forcelfd.errors.ForceLfDError` with which the method
-        failed to fit or generate on this fold — e.g. no Viterbi path — its RMSEs then NaN).
+        ``error`` (empty, or the message with which the method failed on this fold, its RMSEs then NaN).
     generated : dict of str to DataFrame
         Each successful method's generated trajectory (columns ``t, tau`` and physical features).
     """
     cfg = _config(config)
-    demos = _preprocessed(demos, cfg, preprocessed)
+    demos = _dataset(demos, cfg)
     if isinstance(test_index, bool) or not isinstance(test_index, int | np.integer) or not 0 <= test_index < len(demos):
         raise ForceLfDError(f"test_index must be an integer in 0..{len(demos) - 1}, got {test_index!r}")
-    factories = _factories(methods, cfg, seed, method_options)
-    train = [d for j, d in enumerate(demos) if j != test_index]
-    test = demos[test_index]
-    fitted, seconds, errors = {}, {}, {}
-    for label, make in factories.items():
-        t0 = time.perf_counter()
-        try:
-            fitted[label] = make().fit(train, preprocessed=True)
-        except ForceLfDError as exc:  # a method that cannot learn this fold: recorded, not fatal
-            errors[label] = f"fit: {exc}"
-        seconds[label] = time.perf_counter() - t0
-    timing = next((m for m in fitted.values() if isinstance(m, ForceLfD) and _same_keypoints(m.config, cfg)), None)
-    if timing is None:
-        timing = ForceLfD(cfg).fit(train, preprocessed=True)
-    tau = timing.keypoints(test, preprocessed=True).tau
-    rows, generated = [], {}
-    nan = float("nan")
-    for label in factories:
-        row = {"method": label, "test_index": int(test_index), "test_trial": test.name, "n_points": int(tau.size),
-               "rmse_mm": nan, "rmse_euclidean_mm": nan, "force_rmse_n": nan, "seconds": seconds[label],
-               "error": errors.get(label, "")}
-        if label in fitted:
-            t0 = time.perf_counter()
-            try:
-                gen = fitted[label].generate(tau)
-            except ForceLfDError as exc:  # e.g. Viterbi finds no path of non-zero probability
-                row["error"] = f"generate: {exc}"
-                gen = None
-            row["seconds"] += time.perf_counter() - t0
-            if gen is not None:
-                pos = position_rmse(gen, test)
-                row["rmse_mm"], row["rmse_euclidean_mm"] = pos["rmse"], pos["euclidean"]
-                if "fx" in gen.columns and "fx" in test.columns:
-                    row["force_rmse_n"] = force_rmse(gen, test)["rmse"]
-                generated[label] = gen
-        rows.append(row)
-    return rows, generated
+    templates = _templates(methods, cfg, seed, method_options)
+    fold = Fold(0, int(test_index), tuple(j for j in range(len(demos)) if j != test_index))
+    df, gen = cross_validate(templates, demos, split=[fold], given=given, config=cfg, return_generated=True)
+    rows = _legacy_rows(df).drop(columns=["fold"]).to_dict("records")
+    return rows, {label: g for (label, _), g in gen.items()}
 
 
 def compare_methods(
@@ -278,60 +218,74 @@ def compare_methods(
     methods: MethodSpec = METHODS,
     protocol: str = "paper",
     config: PipelineConfig | Mapping | None = None,
-    preprocessed: bool = False,
     *,
     folds: Sequence[int] | None = None,
     seed: int = 0,
     method_options: Mapping[str, Mapping] | None = None,
+    given: str = "keypoint-times",
+    n_jobs: int = 1,
 ) -> pd.DataFrame:
-    """Evaluate several methods on the same folds and at the same times.
+    """Evaluate several methods on the same folds, given the same information (on the engine).
 
     Parameters
     ----------
     demos : sequence of Demonstration
-        The whole dataset (raw; or preprocessed with ``preprocessed=True``).
-    methods : sequence of str, or mapping of label to a factory
-        Names from :data:`METHODS` (default all), or ``{label: callable returning an unfitted learner}``.
-    protocol : {"paper", "loo"}
-        ``"paper"``: the single held-out trial of :func:`forcelfd.experiments.select_test_trial` (chosen with
-        ``config``); ``"loo"``: every trial held out once.
+        The whole dataset (raw or preprocessed).
+    methods : sequence of str, or mapping of label to a learner (or a factory)
+        Names from :func:`forcelfd.learners.names` (default :data:`METHODS`).
+    protocol : {"paper", "loo", "louo"}
+        ``"paper"``: the paper's single held-out trial (selected once per dataset, §3.4's simplification);
+        ``"loo"``: every trial held out once; ``"louo"``: every trial held out with all its user's trials.
     config : PipelineConfig or mapping, optional
         Default :func:`default_config` (§3.4).
-    preprocessed : bool
-        ``demos`` are already preprocessed.
     folds : sequence of int, optional
         Restrict the protocol to these held-out trial indices (e.g. a quick subset of the LOO folds).
     seed : int
         Seed of the random methods.
     method_options : mapping, optional
         Per-method keyword arguments, e.g. ``{"gmr": {"n_components": 5}}``.
+    given : str
+        What every method is given of the held-out trial (default ``"keypoint-times"``, the paper's protocol
+        these comparisons reproduce; the benchmark defaults to ``"start"``).
+    n_jobs : int
+        Folds in parallel (identical results).
 
     Returns
     -------
     DataFrame
-        One row per (method, fold): ``method, fold, test_index, test_trial, n_points, rmse_mm,
-        rmse_euclidean_mm, force_rmse_n, seconds, error`` (RMSE in mm and N; see :func:`run_fold`).
+        One row per (method, fold): ``method, fold, test_index, test_trial, n_points, rmse_mm (per axis),
+        rmse_euclidean_mm, force_rmse_n, seconds, error`` (RMSE in mm and N) and the engine's other columns.
     """
     cfg = _config(config)
-    demos = _preprocessed(demos, cfg, preprocessed)
-    factories = _factories(methods, cfg, seed, method_options)  # validate before the (slow) fold selection
+    demos = _dataset(demos, cfg)
+    templates = _templates(methods, cfg, seed, method_options)
     if protocol not in PROTOCOLS:
         raise ForceLfDError(f"unknown protocol {protocol!r}; expected one of {', '.join(PROTOCOLS)}")
+    if given not in GIVEN:
+        raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}")
     if folds is None:
-        folds = fold_indices(demos, protocol, cfg, preprocessed=True)
+        split: str | list[Fold] = protocol
+        if protocol == "paper":
+            split = [_fold(demos, fold_indices(demos, "paper", cfg)[0], 0, protocol)]
     else:
         folds = list(folds)
         if not folds:
             raise ForceLfDError("folds: no held-out trials given")
         if len(set(folds)) != len(folds):
             raise ForceLfDError(f"folds lists a trial twice: {folds}")
-    rows = []
-    for k, i in enumerate(folds):
-        fold_rows, _ = run_fold(demos, i, factories, cfg, preprocessed=True, seed=seed)
-        rows.extend({"fold": k, **r} for r in fold_rows)
-    df = pd.DataFrame(rows)
+        split = [_fold(demos, i, k, protocol) for k, i in enumerate(folds)]
+    df = _legacy_rows(cross_validate(templates, demos, split=split, given=given, config=cfg, n_jobs=n_jobs))
     cols = ["method", "fold"] + [c for c in df.columns if c not in ("method", "fold")]
     return df[cols].sort_values(["fold"], kind="stable").reset_index(drop=True)
+
+
+def _fold(demos: Sequence[Demonstration], test: int, index: int, protocol: str) -> Fold:
+    if isinstance(test, bool) or not isinstance(test, int | np.integer) or not 0 <= test < len(demos):
+        raise ForceLfDError(f"folds: test_index must be an integer in 0..{len(demos) - 1}, got {test!r}")
+    if protocol == "louo":
+        user = str(demos[test].user)
+        return Fold(index, int(test), tuple(j for j in range(len(demos)) if str(demos[j].user) != user))
+    return Fold(index, int(test), tuple(j for j in range(len(demos)) if j != test))
 
 
 def summarise(df: pd.DataFrame, metrics: Sequence[str] = ("rmse_mm", "rmse_euclidean_mm", "force_rmse_n",
@@ -367,11 +321,11 @@ def compare_datasets(
     methods: MethodSpec = METHODS,
     protocol: str = "loo",
     config: PipelineConfig | Mapping | None = None,
-    preprocessed: bool = False,
     *,
     seed: int = 0,
     method_options: Mapping[str, Mapping] | None = None,
     progress: Callable[[str, pd.DataFrame], None] | None = None,
+    given: str = "keypoint-times",
 ) -> pd.DataFrame:
     """:func:`compare_methods` on each of several datasets (e.g. the LASA shapes), one table for all.
 
@@ -382,10 +336,10 @@ def compare_datasets(
     Parameters
     ----------
     datasets : mapping of str to sequence of Demonstration
-        Dataset name -> its demonstrations (raw, or preprocessed with ``preprocessed=True``), e.g.
+        Dataset name -> its demonstrations (raw or preprocessed), e.g.
         ``{shape: forcelfd.lasa.load_lasa(shape) for shape in forcelfd.lasa.lasa_shapes()}``.  Demonstrations
         without force (LASA) are fine: ``force_rmse_n`` is then NaN.
-    methods, protocol, config, preprocessed, seed, method_options
+    methods, protocol, config, seed, method_options, given
         As :func:`compare_methods` (default protocol ``"loo"``).
     progress : callable, optional
         Called as ``progress(name, rows)`` after each dataset, with that dataset's rows.
@@ -399,12 +353,12 @@ def compare_datasets(
     if not isinstance(datasets, Mapping) or not datasets:
         raise ForceLfDError("datasets must be a non-empty mapping of name to a sequence of demonstrations")
     cfg = _config(config)
-    _factories(methods, cfg, seed, method_options)  # validate once, before any (slow) dataset runs
+    _templates(methods, cfg, seed, method_options)  # validate once, before any (slow) dataset runs
     parts = []
     for name, demos in datasets.items():
         try:
-            df = compare_methods(demos, methods, protocol, cfg, preprocessed, seed=seed,
-                                 method_options=method_options)
+            df = compare_methods(demos, methods, protocol, cfg, seed=seed, method_options=method_options,
+                                 given=given)
         except ForceLfDError as exc:
             raise ForceLfDError(f"dataset {name!r}: {exc}") from None
         df.insert(0, "dataset", str(name))
@@ -418,7 +372,7 @@ def _failed(df: pd.DataFrame) -> pd.Series:
     """Boolean per row: the method failed on that fold (a non-empty ``error``; none without the column)."""
     if "error" not in df.columns:
         return pd.Series(False, index=df.index)
-    return df["error"].fillna("").astype(str).ne("")
+    return failed_mask(df)
 
 
 def _check_folds_table(df: pd.DataFrame, metric: str, where: str) -> list[str]:
@@ -510,7 +464,6 @@ def ablation(
     steps: Sequence[tuple[str, Mapping[str, object]]] = ABLATION_STEPS,
     protocol: str = "loo",
     config: PipelineConfig | Mapping | None = None,
-    preprocessed: bool = False,
     *,
     cumulative: bool = True,
     folds: Sequence[int] | None = None,
@@ -526,7 +479,7 @@ def ablation(
     cumulative : bool
         True: each step adds its changes to all previous ones (the path to :data:`HMM_VARIANT`).  False:
         each step is applied alone to the paper's procedure (one-at-a-time).
-    protocol, config, preprocessed, folds
+    protocol, config, folds
         As :func:`compare_methods`.
     reuse : DataFrame, optional
         A :func:`compare_methods` result on the same demonstrations, configuration and folds: a step whose
@@ -546,7 +499,7 @@ def ablation(
         step's, of those where both ran).
     """
     cfg = _config(config)
-    demos = _preprocessed(demos, cfg, preprocessed)
+    demos = _dataset(demos, cfg)
     steps = list(steps)
     if not steps:
         raise ForceLfDError("ablation: no steps given")
@@ -559,7 +512,7 @@ def ablation(
         acc = {**acc, **dict(ch)} if cumulative else dict(ch)
         configs[label] = base.replace(**acc)
         changes[label] = dict(acc)
-    folds = fold_indices(demos, protocol, cfg, preprocessed=True) if folds is None else list(folds)
+    folds = fold_indices(demos, protocol, cfg) if folds is None else list(folds)
     known: dict[str, pd.DataFrame] = {}
     if reuse is not None:
         if not isinstance(reuse, pd.DataFrame) or not {"method", "test_index"} <= set(reuse.columns):
@@ -578,8 +531,8 @@ def ablation(
             to_run[label] = c
     parts = []
     if to_run:
-        factories = {label: (lambda c=c: ForceLfD(c)) for label, c in to_run.items()}
-        ran = compare_methods(demos, factories, protocol, cfg, preprocessed=True, folds=folds)
+        templates = {label: ForceLfD(c) for label, c in to_run.items()}
+        ran = compare_methods(demos, templates, protocol, cfg, folds=folds)
         known.update({to_run[label].to_json(): ran[ran["method"] == label] for label in to_run})
     for label, c in configs.items():
         rows = known[c.to_json()].copy()

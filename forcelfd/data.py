@@ -127,6 +127,12 @@ class Demonstration:
         Where the demonstration came from (file path or ``"lasa:<shape>"``).
     frame : str
         ``"tracker"`` for raw recordings, ``"platform"`` after the reference-frame transform.
+    meta : mapping
+        Free-form annotations (e.g. the contact segment's indices into the recording).
+    preprocessing : mapping or None
+        The record of the preprocessing stage: None for a demonstration as recorded, else the
+        :class:`forcelfd.preprocess.PreprocessConfig` (as a dict) that :func:`forcelfd.preprocess.preprocess`
+        applied.  Preprocessing is refused a second time (it would re-filter the force).
     """
 
     t: np.ndarray
@@ -138,6 +144,12 @@ class Demonstration:
     source: str = ""
     frame: str = "tracker"
     meta: Mapping[str, object] = field(default_factory=dict)
+    preprocessing: Mapping[str, object] | None = None
+
+    @property
+    def is_preprocessed(self) -> bool:
+        """True when :func:`forcelfd.preprocess.preprocess` produced this demonstration (see ``preprocessing``)."""
+        return self.preprocessing is not None
 
     def __post_init__(self) -> None:
         t = np.array(self.t, dtype=float)  # own copies: nothing the caller holds is aliased or frozen

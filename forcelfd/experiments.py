@@ -16,15 +16,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
+from .cache import KeypointCache
 from .data import Demonstration
 from .errors import ForceLfDError
-from .metrics import force_rmse, position_rmse
+from .evaluation import Fold, cross_validate, paper_test_trial
 from .pipeline import ForceLfD, PipelineConfig
+from .preprocess import ensure_preprocessed
+from .presets import EXPERIMENTS, VARIANTS, Experiment, check_variant, experiment_config, preset
 
 __all__ = [
     "EXPERIMENTS",
@@ -32,123 +34,45 @@ __all__ = [
     "VARIANTS",
     "evaluate",
     "experiment_config",
+    "fold_record",
     "run_experiment",
     "run_paper_experiments",
     "select_test_trial",
 ]
 
 
-@dataclass(frozen=True)
-class Experiment:
-    """One of the paper's experiments.
+def select_test_trial(demos: Sequence[Demonstration], config: PipelineConfig | None = None) -> int:
+    """The paper's test trial: :func:`forcelfd.evaluation.paper_test_trial` (default configuration §3.4)."""
+    return paper_test_trial(demos, config or EXPERIMENTS["3.4"].config)
 
-    Attributes
-    ----------
-    name : str
-        Identifier, e.g. ``"3.3b"``.
-    title : str
-    config : PipelineConfig
-        The configuration as the paper gives it (bin-centre decoding, MATLAB start convention).
-    protocol : str
-        ``"holdout"`` (one test trial, the rest trained) or ``"digital"`` (all trained, uniform sequence).
-    paper_rmse_mm : float
-        The RMSE the paper reports [mm].
-    figure : str
-        The paper's figure.
+
+def fold_record(row: Mapping) -> dict:
+    """The paper-protocol record of one engine row (:func:`forcelfd.evaluation.cross_validate`).
+
+    ``rmse_mm`` is the per-axis position RMSE (RMS over points and the three axes) and ``rmse_euclidean_mm``
+    the Euclidean one (RMS of the error vector's length, sqrt(3) times larger for isotropic errors).
     """
-
-    name: str
-    title: str
-    config: PipelineConfig
-    protocol: str
-    paper_rmse_mm: float
-    figure: str
-
-
-_PAPER = {"decode": "center", "start": "matlab"}
-_MOTION = ("position", "velocity")
-_RES_31A = {"position": 100, "velocity": 10}
-_RES_31B = {"position": 100, "velocity": [20, 20, 10]}
-_RES_FORCE = {**_RES_31B, "force": [20, 20, 5]}
-_RES_FULL = {**_RES_FORCE, "torque": [20, 20, 5]}
-_ALL = ("position", "velocity", "force", "torque")
-
-#: The paper's experiments, in order.
-EXPERIMENTS: dict[str, Experiment] = {
-    e.name: e
-    for e in [
-        Experiment("3.1a", "Motion only: position 100, velocity 10 groups",
-                   PipelineConfig(magnitudes=_MOTION, resolution=_RES_31A, tolerance=0.01, **_PAPER),
-                   "holdout", 0.44, "fig4a"),
-        Experiment("3.1b", "Motion only: velocity x,y 20 groups",
-                   PipelineConfig(magnitudes=_MOTION, resolution=_RES_31B, tolerance=0.01, **_PAPER),
-                   "holdout", 0.34, "fig4b"),
-        Experiment("3.3a", "Motion + linear force, tolerance 0.01",
-                   PipelineConfig(magnitudes=_MOTION + ("force",), resolution=_RES_FORCE, tolerance=0.01, **_PAPER),
-                   "holdout", 0.46, "fig6a"),
-        Experiment("3.3b", "Motion + linear force, tolerance 0.005",
-                   PipelineConfig(magnitudes=_MOTION + ("force",), resolution=_RES_FORCE, tolerance=0.005, **_PAPER),
-                   "holdout", 0.31, "fig6b"),
-        Experiment("3.4", "Motion + force + torque (12-D), tolerance 0.005",
-                   PipelineConfig(magnitudes=_ALL, resolution=_RES_FULL, tolerance=0.005, **_PAPER),
-                   "holdout", 0.29, "fig6c"),
-        Experiment("3.5", "12-D, all 30 trained, digital observation sequence",
-                   PipelineConfig(magnitudes=_ALL, resolution=_RES_FULL, tolerance=0.005, **_PAPER),
-                   "digital", 0.21, "fig7a"),
-    ]
-}
-
-#: Decoding variants: the paper's procedure, and forcelfd's (centroid decoding, estimated start).
-VARIANTS: dict[str, dict] = {
-    "paper": {"decode": "center", "start": "matlab"},
-    "forcelfd": {"decode": "centroid", "start": "empirical"},
-}
-
-
-def experiment_config(name: str, variant: str = "paper", **overrides) -> PipelineConfig:
-    """The configuration of a named experiment, in a decoding variant, with optional overrides."""
-    if name not in EXPERIMENTS:
-        raise ForceLfDError(f"unknown experiment {name!r}; expected one of {', '.join(EXPERIMENTS)}")
-    if variant not in VARIANTS:
-        raise ForceLfDError(f"unknown variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return EXPERIMENTS[name].config.replace(**{**VARIANTS[variant], **overrides})
-
-
-def _preprocessed(demos: Sequence[Demonstration], config: PipelineConfig, preprocessed: bool) -> list[Demonstration]:
-    if not preprocessed:
-        model = ForceLfD(config)
-        return [model.preprocess(d) for d in demos]
-    return list(demos)
-
-
-def select_test_trial(
-    demos: Sequence[Demonstration], config: PipelineConfig | None = None, *, preprocessed: bool = False
-) -> int:
-    """Index of the trial whose simplified length is closest to the mean (first on ties).
-
-    The scaler is fitted on all trials (as the paper normalises over the whole dataset before choosing).
-    Default configuration: §3.4's.
-    """
-    cfg = config or EXPERIMENTS["3.4"].config
-    demos = _preprocessed(demos, cfg, preprocessed)
-    counts = ForceLfD(cfg).fit(demos, preprocessed=True).keypoint_counts_
-    return int(np.argmin(np.abs(counts - counts.mean())))
-
-
-def _record(model: ForceLfD, generated: pd.DataFrame, reference: Demonstration) -> dict:
-    pos = position_rmse(generated, reference)
     rec = {
-        "rmse_mm": pos["rmse"],
-        "rmse_euclidean_mm": pos["euclidean"],
-        "generated_points": len(generated),
-        "n_states": model.n_states_,
-        "n_time_groups": model.n_time_groups_,
-        "train_keypoints_mean": float(np.mean(model.keypoint_counts_)),
-        "log_prob": generated.attrs.get("log_prob", float("nan")),
+        "rmse_mm": row["rmse_axis_mm"],
+        "rmse_euclidean_mm": row["rmse_euclid_mm"],
+        "generated_points": int(row["n_points"]),
+        "n_states": row.get("n_states"),
+        "n_time_groups": row.get("n_time_groups"),
+        "train_keypoints_mean": row.get("train_keypoints_mean"),
+        "log_prob": row.get("log_prob", float("nan")),
     }
-    if "fx" in generated.columns and "fx" in reference.columns:
-        rec["force_rmse_n"] = force_rmse(generated, reference)["rmse"]
+    if "force_rmse_n" in row and pd.notna(row["force_rmse_n"]):
+        rec["force_rmse_n"] = row["force_rmse_n"]
     return rec
+
+
+def _holdout(cfg: PipelineConfig, demos: list[Demonstration], test_index: int,
+             cache: KeypointCache | None) -> tuple[dict, pd.DataFrame | None]:
+    """The paper's protocol on one test trial: train on the others, generate at its key-point times."""
+    fold = Fold(0, test_index, tuple(j for j in range(len(demos)) if j != test_index))
+    df = cross_validate(ForceLfD(cfg), demos, split=[fold], given="keypoint-times", config=cfg, cache=cache,
+                        errors="raise")
+    return df.iloc[0].to_dict(), None
 
 
 def run_experiment(
@@ -157,8 +81,8 @@ def run_experiment(
     *,
     variant: str = "paper",
     test_index: int | None = None,
-    preprocessed: bool = False,
     return_model: bool = False,
+    cache: KeypointCache | None = None,
     **overrides,
 ):
     """Run one of the paper's experiments with its protocol.
@@ -168,59 +92,67 @@ def run_experiment(
     experiment : str or Experiment
         A name from :data:`EXPERIMENTS` (or an :class:`Experiment`).
     demos : sequence of Demonstration
-        The whole dataset (raw, or preprocessed with ``preprocessed=True``).
-    variant : {"paper", "forcelfd"}
-        Decoding variant (see :data:`VARIANTS`).
+        The whole dataset (raw, or preprocessed).
+    variant : str
+        A preset of :data:`forcelfd.presets.VARIANTS` (``paper``, ``forcelfd``, ``hmm``).
     test_index : int, optional
-        The test ("ideal") trial; default :func:`select_test_trial`.
+        The test ("ideal") trial; default :func:`select_test_trial` (§3.4's configuration).
     return_model : bool
         Also return ``(model, generated, reference)``.
+    cache : KeypointCache, optional
+        Shared simplification memo.
     **overrides
         Configuration parameters replacing the experiment's (e.g. ``tolerance=0.02``).
 
     Returns
     -------
     dict
-        ``experiment, variant, protocol, test_trial, test_keypoints, rmse_mm, rmse_euclidean_mm,
+        ``experiment, variant, protocol, test_trial, test_keypoints, rmse_mm (per axis), rmse_euclidean_mm,
         force_rmse_n (if force is modelled), n_states, n_time_groups, train_keypoints_mean, paper_rmse_mm,
         seconds``; with ``return_model`` a tuple ``(record, model, generated, reference)``.
     """
     exp = EXPERIMENTS[experiment] if isinstance(experiment, str) and experiment in EXPERIMENTS else experiment
     if not isinstance(exp, Experiment):
         raise ForceLfDError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
-    if variant not in VARIANTS:
-        raise ForceLfDError(f"unknown variant {variant!r}; expected one of {', '.join(VARIANTS)}")
+    check_variant(variant)
     cfg = exp.config.replace(**{**VARIANTS[variant], **overrides})
-    demos = _preprocessed(demos, cfg, preprocessed)
+    demos = ensure_preprocessed(demos, cfg.preprocess, where="run_experiment")
     if len(demos) < 2:
         raise ForceLfDError("an experiment needs at least 2 demonstrations")
     if test_index is None:
-        test_index = select_test_trial(demos, preprocessed=True)
-    if not 0 <= test_index < len(demos):
-        raise ForceLfDError(f"test_index {test_index} out of range 0..{len(demos) - 1}")
+        test_index = select_test_trial(demos)
+    if isinstance(test_index, bool) or not isinstance(test_index, int | np.integer) or not 0 <= test_index < len(demos):
+        raise ForceLfDError(f"test_index must be an integer in 0..{len(demos) - 1}, got {test_index!r}")
     t0 = time.perf_counter()
     reference = demos[test_index]
-    model = ForceLfD(cfg)
-    if exp.protocol == "digital":
-        model.fit(demos, preprocessed=True)
-        generated = model.generate()
-        test_keypoints = len(generated)
+    if exp.protocol == "digital" or return_model:
+        model = ForceLfD(cfg)
+        if exp.protocol == "digital":
+            model.fit(demos, cache=cache)
+            generated = model.generate()
+            test_keypoints = len(generated)
+        else:
+            model.fit([d for i, d in enumerate(demos) if i != test_index], cache=cache)
+            kp = model.keypoints(reference, cache=cache)
+            generated = model.generate(kp.tau)
+            test_keypoints = int(kp.indices.size)
+        from .evaluation import default_metrics
+
+        row = {**default_metrics(generated, reference), **model.fold_info(generated), "n_points": len(generated)}
     else:
-        model.fit([d for i, d in enumerate(demos) if i != test_index], preprocessed=True)
-        kp = model.keypoints(reference, preprocessed=True)
-        generated = model.generate(kp.tau)
-        test_keypoints = int(kp.indices.size)
+        row, _ = _holdout(cfg, demos, int(test_index), cache)
+        test_keypoints = int(row["n_points"])
     rec = {
         "experiment": exp.name,
         "title": exp.title,
         "variant": variant,
         "protocol": exp.protocol,
         "magnitudes": "+".join(cfg.magnitudes),
-        "n_features": len(model.columns_),
+        "n_features": sum(len(reference.axes(m)) for m in cfg.magnitudes),
         "tolerance": cfg.tolerance,
         "test_trial": reference.name,
         "test_keypoints": test_keypoints,
-        **_record(model, generated, reference),
+        **fold_record(row),
         "paper_rmse_mm": exp.paper_rmse_mm,
         "seconds": time.perf_counter() - t0,
     }
@@ -232,29 +164,32 @@ def run_paper_experiments(
     *,
     variants: Sequence[str] = ("paper", "forcelfd"),
     names: Sequence[str] | None = None,
-    preprocessed: bool = False,
     **overrides,
 ) -> pd.DataFrame:
     """Run every experiment (or ``names``) in every variant on one dataset; one row each.
 
-    Adds ``reduction_pct`` (RMSE reduction relative to experiment 3.1a of the same variant, as the paper
-    reports it) and ``paper_reduction_pct``.
+    The test trial is selected once (§3.4's configuration) and shared by every experiment and variant.  Adds
+    ``reduction_pct`` (RMSE reduction relative to experiment 3.1a of the same variant, as the paper reports
+    it, :func:`forcelfd.analysis.reduction_from_pct`) and ``paper_reduction_pct``.
     """
+    from .analysis import reduction_from_pct
+
     names = list(names or EXPERIMENTS)
-    demos = _preprocessed(demos, EXPERIMENTS["3.4"].config, preprocessed)
-    test_index = select_test_trial(demos, preprocessed=True)
+    demos = ensure_preprocessed(demos, EXPERIMENTS["3.4"].config.preprocess, where="run_paper_experiments")
+    test_index = select_test_trial(demos)
+    cache = KeypointCache()
     rows = [
-        run_experiment(n, demos, variant=v, test_index=test_index, preprocessed=True, **overrides)
+        run_experiment(n, demos, variant=v, test_index=test_index, cache=cache, **overrides)
         for v in variants
         for n in names
     ]
     df = pd.DataFrame(rows)
     base = df[df["experiment"] == "3.1a"].set_index("variant")["rmse_mm"]
     df["reduction_pct"] = [
-        100.0 * (1.0 - r / base[v]) if v in base.index else float("nan")
+        reduction_from_pct(base[v], r) if v in base.index else float("nan")
         for r, v in zip(df["rmse_mm"], df["variant"], strict=True)
     ]
-    df["paper_reduction_pct"] = 100.0 * (1.0 - df["paper_rmse_mm"] / EXPERIMENTS["3.1a"].paper_rmse_mm)
+    df["paper_reduction_pct"] = reduction_from_pct(EXPERIMENTS["3.1a"].paper_rmse_mm, df["paper_rmse_mm"])
     return df
 
 
@@ -263,31 +198,45 @@ def evaluate(
     config: PipelineConfig | Mapping | None = None,
     *,
     protocol: str = "paper",
-    preprocessed: bool = False,
+    cache: KeypointCache | None = None,
 ) -> pd.DataFrame:
-    """Evaluate one configuration: the paper's single held-out trial, or leave-one-out over every trial.
+    """Evaluate one configuration under the paper's protocol (given its key-point times) on the engine.
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        Raw or preprocessed.
+    config : PipelineConfig or mapping, optional
+        Default :func:`forcelfd.presets.preset` (the ``hmm`` variant of §3.4).
+    protocol : {"paper", "loo", "louo"}
+        The paper's single test trial (selected once per dataset with §3.4's configuration, the same for
+        every configuration), leave one trial out, or leave one user out.
 
     Returns
     -------
     DataFrame
-        One row per fold: ``fold, test_trial, rmse_mm, rmse_euclidean_mm, force_rmse_n (if modelled), n_states,
-        n_time_groups, ...``.
+        One row per fold: ``fold, test_trial, rmse_mm (per axis), rmse_euclidean_mm, force_rmse_n (if
+        modelled), n_states, n_time_groups, ...``.
     """
-    cfg = config if isinstance(config, PipelineConfig) else PipelineConfig.from_dict(config or {})
-    demos = _preprocessed(demos, cfg, preprocessed)
+    if config is None:
+        cfg = preset()
+    elif isinstance(config, PipelineConfig):
+        cfg = config
+    elif isinstance(config, Mapping):
+        cfg = PipelineConfig.from_dict(config)
+    else:
+        raise ForceLfDError(f"config must be a PipelineConfig, a mapping or None, got {type(config).__name__}")
+    if protocol not in ("paper", "loo", "louo"):
+        raise ForceLfDError(f"unknown protocol {protocol!r}; expected 'paper', 'loo' or 'louo'")
+    demos = ensure_preprocessed(demos, cfg.preprocess, where="evaluate")
     if len(demos) < 2:
         raise ForceLfDError("evaluation needs at least 2 demonstrations")
-    if protocol == "paper":
-        folds = [select_test_trial(demos, cfg, preprocessed=True)]
-    elif protocol == "loo":
-        folds = list(range(len(demos)))
-    else:
-        raise ForceLfDError(f"unknown protocol {protocol!r}; expected 'paper' or 'loo'")
-    rows = []
-    for k, i in enumerate(folds):
-        t0 = time.perf_counter()
-        model = ForceLfD(cfg).fit([d for j, d in enumerate(demos) if j != i], preprocessed=True)
-        generated = model.generate(demo=demos[i], preprocessed=True)
-        rows.append({"fold": k, "test_trial": demos[i].name, **_record(model, generated, demos[i]),
-                     "seconds": time.perf_counter() - t0})
-    return pd.DataFrame(rows)
+    folds = protocol
+    if protocol == "paper":  # the paper's test trial: one per dataset, chosen with §3.4's simplification
+        test = select_test_trial(demos, EXPERIMENTS["3.4"].config.replace(preprocess=cfg.preprocess))
+        folds = [Fold(0, test, tuple(j for j in range(len(demos)) if j != test))]
+    df = cross_validate(ForceLfD(cfg), demos, split=folds, given="keypoint-times", config=cfg, cache=cache,
+                        errors="raise")
+    return pd.DataFrame([{"fold": r["fold"], "test_trial": r["test_trial"], **fold_record(r),
+                          "seconds": r["fit_seconds"] + r.get("generate_seconds", 0.0)}
+                         for r in df.to_dict("records")])

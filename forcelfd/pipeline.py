@@ -26,11 +26,13 @@ import pandas as pd
 
 from . import _json, hmm
 from ._atomic import atomic_write
+from .cache import KeypointCache
 from .codebook import DECODE_MODES, Codebook
 from .data import MAGNITUDES, Demonstration, _brief, _finite_number
 from .errors import ForceLfDError
+from .learner import TrajectoryLearner, blend_start, check_start
 from .observations import default_n_time_groups, digital_sequence, time_symbols
-from .preprocess import PreprocessConfig, preprocess
+from .preprocess import PreprocessConfig, ensure_preprocessed, preprocess
 from .scaling import MagnitudeScaler
 from .simplify import simplify
 
@@ -332,8 +334,11 @@ class KeyPoints:
         return self.demo.get(list(self.columns))[self.indices]
 
 
-class ForceLfD:
+class ForceLfD(TrajectoryLearner):
     """Learn a trajectory with motion and interaction data from demonstrations (the paper's method).
+
+    A :class:`forcelfd.learner.TrajectoryLearner`: ``get_params`` gives ``{"config": ...}`` and
+    :func:`sklearn.base.clone` works.
 
     Parameters
     ----------
@@ -359,7 +364,12 @@ class ForceLfD:
         The file the model was read from by :meth:`load`; None for a model fitted in this session.
     """
 
+    name = "hmm"
+    uses_keypoint_times = True
+
     def __init__(self, config: PipelineConfig | None = None, **overrides) -> None:
+        if config is not None and not isinstance(config, PipelineConfig):
+            raise ForceLfDError(f"config must be a PipelineConfig (or None), got {type(config).__name__}")
         cfg = config or PipelineConfig()
         if overrides:
             unknown = sorted(set(overrides) - {f.name for f in fields(PipelineConfig)})
@@ -370,19 +380,12 @@ class ForceLfD:
 
     # ------------------------------------------------------------------ helpers
     def preprocess(self, demo: Demonstration) -> Demonstration:
-        """Apply the configured preprocessing (§2.2) to one demonstration."""
+        """Apply the configured preprocessing (§2.2) to one raw demonstration."""
         return preprocess(demo, self.config.preprocess)
 
-    def _prepare(self, demos: Sequence[Demonstration], preprocessed: bool) -> list[Demonstration]:
-        if isinstance(demos, Demonstration):
-            demos = [demos]
-        demos = list(demos)
-        if not demos:
-            raise ForceLfDError("no demonstrations to learn from")
-        for d in demos:
-            if not isinstance(d, Demonstration):
-                raise ForceLfDError(f"expected Demonstration objects, got {type(d).__name__}")
-        return demos if preprocessed else [self.preprocess(d) for d in demos]
+    def _prepare(self, demos: Sequence[Demonstration], where: str = "fit") -> list[Demonstration]:
+        """Raw demonstrations preprocessed with the configuration's preprocessing; preprocessed ones checked."""
+        return ensure_preprocessed(demos, self.config.preprocess, where=where)
 
     def _select_columns(self, demos: Sequence[Demonstration]) -> tuple[str, ...]:
         first = demos[0]
@@ -404,11 +407,14 @@ class ForceLfD:
                 )
         return tuple(cols)
 
-    def _keypoints(self, demo: Demonstration) -> KeyPoints:
+    def _keypoints(self, demo: Demonstration, cache: KeypointCache | None = None) -> KeyPoints:
         X = demo.get(list(self.columns_))
         Z = self.scaler_.transform(X)
         try:
-            idx = simplify(Z, self.config.tolerance, method=self.config.simplifier)
+            if cache is None:
+                idx = simplify(Z, self.config.tolerance, method=self.config.simplifier)
+            else:
+                idx = cache.simplify(Z, self.config.tolerance, self.config.simplifier)
         except ForceLfDError as exc:
             raise ForceLfDError(f"{demo.label}: {exc}") from None
         return KeyPoints(idx, demo.tau[idx], Z[idx], demo, tuple(self.columns_))
@@ -418,22 +424,27 @@ class ForceLfD:
             raise ForceLfDError("this ForceLfD model is not fitted: call fit (or load a model file) first")
 
     # ---------------------------------------------------------------------- fit
-    def fit(self, demos: Sequence[Demonstration], *, preprocessed: bool = False) -> ForceLfD:
+    def fit(self, demos: Sequence[Demonstration], *, cache: KeypointCache | None = None) -> ForceLfD:
         """Learn from demonstrations.
 
         Parameters
         ----------
         demos : sequence of Demonstration
-            Raw (as loaded) demonstrations, or preprocessed ones with ``preprocessed=True``.
+            Raw (as loaded; preprocessed here with ``config.preprocess``) or preprocessed demonstrations (their
+            ``preprocessing`` record must match ``config.preprocess``).
+        cache : KeypointCache, optional
+            A memo of simplification results shared with other fits (identical results, faster).
         """
         t0 = time.perf_counter()
+        if not isinstance(self.config, PipelineConfig):
+            raise ForceLfDError(f"config must be a PipelineConfig, got {type(self.config).__name__}")
         cfg = self.config
-        demos = self._prepare(demos, preprocessed)
+        demos = self._prepare(demos)
         self.columns_ = self._select_columns(demos)
         self.scaler_ = MagnitudeScaler(self.columns_, cfg.weights).fit(
             np.vstack([d.get(list(self.columns_)) for d in demos])
         )
-        kps = [self._keypoints(d) for d in demos]
+        kps = [self._keypoints(d, cache) for d in demos]
         lengths = np.array([k.indices.size for k in kps])
         self.codebook_ = Codebook(
             self.config.resolution_for(self.columns_),
@@ -452,6 +463,7 @@ class ForceLfD:
         self.train_labels_ = [d.name for d in demos]
         self.fit_seconds_ = time.perf_counter() - t0
         self.model_file_ = None  # fitted here, not read from a file
+        self.preprocess_config_ = cfg.preprocess
         return self
 
     def _fit_hmm(self, states: Sequence[np.ndarray], obs: Sequence[np.ndarray]) -> None:
@@ -478,14 +490,14 @@ class ForceLfD:
         return self.codebook_.n_states_
 
     # --------------------------------------------------------------- transform
-    def keypoints(self, demo: Demonstration, *, preprocessed: bool = False) -> KeyPoints:
-        """Preprocess (unless ``preprocessed``), scale with the fitted scaler and simplify one demonstration."""
+    def keypoints(self, demo: Demonstration, *, cache: KeypointCache | None = None) -> KeyPoints:
+        """Preprocess (if raw), scale with the fitted scaler and simplify one demonstration."""
         self._check_fitted()
-        demo = self._prepare([demo], preprocessed)[0]
+        demo = self._prepare([demo], where="keypoints")[0]
         missing = [c for c in self.columns_ if c not in demo.columns]
         if missing:
             raise ForceLfDError(f"{demo.label}: lacks column(s) {', '.join(missing)} that the model was trained on")
-        return self._keypoints(demo)
+        return self._keypoints(demo, cache)
 
     def observation_sequence(self, tau: np.ndarray) -> np.ndarray:
         """Observable symbols of normalised times, shape (n,)."""
@@ -504,7 +516,7 @@ class ForceLfD:
         *,
         n_points: int | None = None,
         demo: Demonstration | None = None,
-        preprocessed: bool = False,
+        start: Mapping[str, float] | np.ndarray | None = None,
     ) -> pd.DataFrame:
         """Generate a trajectory with Viterbi from an observation sequence of normalised times.
 
@@ -518,9 +530,13 @@ class ForceLfD:
         n_points : int, optional
             Length of a uniform digital sequence (§3.5).
         demo : Demonstration, optional
-            A (held-out) trial whose key points' times drive generation (the paper's protocol, §3).
-        preprocessed : bool
-            ``demo`` is already preprocessed.
+            A (held-out) trial whose key points' times drive generation (the paper's protocol, §3); raw or
+            preprocessed.
+        start : mapping or ndarray of shape (n_features,), optional
+            The robot's measured start state (physical units, :func:`forcelfd.learner.check_start`).  The
+            discrete HMM has no model of how the start relates to the rest of the movement: the decoded
+            trajectory is shifted to begin there, the shift fading linearly to zero at ``tau = 1``
+            (:func:`forcelfd.learner.blend_start`).
 
         Returns
         -------
@@ -563,7 +579,7 @@ class ForceLfD:
         if given > 1:
             raise ForceLfDError("generate: give at most one of tau, n_points and demo")
         if demo is not None:
-            tau = self.keypoints(demo, preprocessed=preprocessed).tau
+            tau = self.keypoints(demo).tau
         elif tau is None:
             n = n_points if n_points is not None else int(np.floor(np.mean(self.keypoint_counts_) + 0.5))
             tau, _ = digital_sequence(n, self.n_time_groups_)
@@ -588,6 +604,9 @@ class ForceLfD:
             source = getattr(self, "model_file_", None)  # a loaded model's messages name its file
             raise ForceLfDError(f"{source}: {msg}" if source else msg) from None
         X = self.decode_states(states)
+        s0 = check_start(start, self.columns_)
+        if s0 is not None:
+            X = blend_start(np.clip(tau, 0.0, 1.0), X, X[0], s0)
         df = pd.DataFrame(X, columns=list(self.columns_))
         df.insert(0, "state", np.asarray(states, dtype=np.int64))
         df.insert(0, "symbol", symbols)
@@ -595,6 +614,13 @@ class ForceLfD:
         df.insert(0, "t", tau * self.train_duration_)
         df.attrs["log_prob"] = float(log_prob)
         return df
+
+    def fold_info(self, generated: pd.DataFrame) -> dict:
+        """Diagnostics of one generation for an evaluation row: states, time groups, key points, log-probability."""
+        self._check_fitted()
+        return {"n_states": self.n_states_, "n_time_groups": self.n_time_groups_,
+                "train_keypoints_mean": float(np.mean(self.keypoint_counts_)),
+                "log_prob": float(generated.attrs.get("log_prob", float("nan")))}
 
     # --------------------------------------------------------------- save/load
     def _arrays(self) -> dict[str, np.ndarray]:

@@ -15,7 +15,7 @@ Normalised time (0 at the first kept sample, 1 at the last) is :attr:`forcelfd.d
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
@@ -31,6 +31,7 @@ __all__ = [
     "PreprocessConfig",
     "contact_segment",
     "crop_contact",
+    "ensure_preprocessed",
     "moving_average",
     "normalised_time",
     "preprocess",
@@ -290,14 +291,24 @@ def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> D
     -------
     Demonstration
         In the platform frame, with velocity, filtered force/torque, cropped to contact; its ``tau`` is the
-        normalised time.  ``meta`` gains ``contact_start``/``contact_stop`` (indices into the input).
+        normalised time.  ``meta`` gains ``contact_start``/``contact_stop`` (indices into the input);
+        ``preprocessing`` records the configuration applied.
 
     Raises
     ------
     ForceLfDError
-        If there is no contact, or fewer than ``config.min_samples`` samples remain.
+        If ``demo`` is already preprocessed (a second pass would filter the force twice), if there is no
+        contact, or if fewer than ``config.min_samples`` samples remain.
     """
-    cfg = (config or PreprocessConfig()).in_samples(demo.t)
+    if not isinstance(demo, Demonstration):
+        raise ForceLfDError(f"preprocess: expected a Demonstration, got {type(demo).__name__}")
+    if demo.is_preprocessed:
+        raise ForceLfDError(f"{demo.label}: already preprocessed; preprocessing twice would filter its force and "
+                            "torque again (pass the demonstration as it is)")
+    config = config or PreprocessConfig()
+    if not isinstance(config, PreprocessConfig):
+        raise ForceLfDError(f"preprocess: config must be a PreprocessConfig, got {type(config).__name__}")
+    cfg = config.in_samples(demo.t)
     out = with_velocity(to_platform_frame(demo, force_frame=cfg.force_frame))
     if out.axes("force") or out.axes("torque"):
         values = np.array(out.values)
@@ -310,4 +321,57 @@ def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> D
         raise ForceLfDError(
             f"{demo.label}: {out.n_samples} samples after preprocessing; at least {cfg.min_samples} are needed"
         )
+    return out.replace(preprocessing=config.to_dict())
+
+
+def ensure_preprocessed(demos: Sequence[Demonstration], config: PreprocessConfig | None = None,
+                        *, where: str = "fit") -> list[Demonstration]:
+    """Demonstrations ready to learn from: raw ones preprocessed with ``config``, preprocessed ones as they are.
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        As recorded, or already preprocessed (their ``preprocessing`` record set), or a mix.
+    config : PreprocessConfig, optional
+        The preprocessing to apply to raw demonstrations, and the one a preprocessed demonstration must have
+        had; None accepts any record (and preprocesses raw ones with the defaults).
+    where : str
+        Prefix of error messages.
+
+    Returns
+    -------
+    list of Demonstration
+
+    Raises
+    ------
+    ForceLfDError
+        If ``demos`` is not a non-empty sequence of demonstrations, or a demonstration was preprocessed with a
+        configuration other than ``config`` (naming it and the first differing setting).
+    """
+    if isinstance(demos, Demonstration):
+        demos = [demos]
+    if demos is None or isinstance(demos, str | bytes):
+        raise ForceLfDError(f"{where}: expected a sequence of Demonstration objects, got {type(demos).__name__}")
+    try:
+        demos = list(demos)
+    except TypeError:
+        raise ForceLfDError(f"{where}: expected a sequence of Demonstration objects, "
+                            f"got {type(demos).__name__}") from None
+    if not demos:
+        raise ForceLfDError(f"{where}: no demonstrations")
+    want = None if config is None else config.to_dict()
+    out = []
+    for d in demos:
+        if not isinstance(d, Demonstration):
+            raise ForceLfDError(f"{where}: expected Demonstration objects, got {type(d).__name__}")
+        if not d.is_preprocessed:
+            out.append(preprocess(d, config))
+            continue
+        if want is not None and dict(d.preprocessing) != want:
+            diff = next(k for k in want if d.preprocessing.get(k) != want[k])
+            raise ForceLfDError(
+                f"{where}: {d.label} was preprocessed with {diff}={d.preprocessing.get(diff)!r} but this learner's "
+                f"preprocessing has {diff}={want[diff]!r}; pass the raw demonstration or a matching configuration"
+            )
+        out.append(d)
     return out

@@ -47,11 +47,13 @@ import pandas as pd
 
 from . import _json
 from ._atomic import atomic_write
+from .cache import KeypointCache
 from .data import MAGNITUDES, Demonstration
 from .errors import ForceLfDError
-from .pipeline import ForceLfD, KeyPoints, PipelineConfig
-from .preprocess import PreprocessConfig, preprocess
-from .simplify import simplify
+from .evaluation import Fold, cross_validate, paper_split
+from .pipeline import ForceLfD, PipelineConfig
+from .preprocess import PreprocessConfig, ensure_preprocessed
+from .presets import EXPERIMENTS
 
 __all__ = [
     "expand_grid",
@@ -693,36 +695,8 @@ def expand_grid(grid: Mapping[str, Sequence], base: PipelineConfig | None = None
     return out
 
 
-# Key points are the expensive step of a fit (N-D Douglas–Peucker of every training trial) and are the same
-# whenever the scaled trial, the tolerance and the simplifier are: in leave-one-out most folds share the
-# global min/max, and configurations differing only in resolution, time groups or decoding share all of
-# them.  The cache is keyed on a hash of the scaled values themselves, so a hit returns exactly what
-# simplify would.
-_SIMPLIFY_CACHE: dict[tuple, np.ndarray] = {}
-_CACHE_LIMIT = 50_000
-
-
-class _CachedForceLfD(ForceLfD):
-    """:class:`ForceLfD` whose simplification results are memoised (identical results, faster sweeps)."""
-
-    def _keypoints(self, demo: Demonstration) -> KeyPoints:
-        X = demo.get(list(self.columns_))
-        Z = np.ascontiguousarray(self.scaler_.transform(X))
-        key = (hashlib.blake2b(Z.tobytes(), digest_size=16).digest(), Z.shape, float(self.config.tolerance),
-               self.config.simplifier)
-        idx = _SIMPLIFY_CACHE.get(key)
-        if idx is None:
-            try:
-                idx = simplify(Z, self.config.tolerance, method=self.config.simplifier)
-            except ForceLfDError as exc:
-                raise ForceLfDError(f"{demo.label}: {exc}") from None
-            if len(_SIMPLIFY_CACHE) >= _CACHE_LIMIT:
-                _SIMPLIFY_CACHE.clear()
-            _SIMPLIFY_CACHE[key] = idx
-        return KeyPoints(idx, demo.tau[idx], Z[idx], demo, tuple(self.columns_))
-
-
 def _fold_indices(n: int, protocol: str, max_folds: int | None) -> list[int] | None:
+    """Held-out trials of the leave-one-out folds (None for the paper's protocol: selected per dataset)."""
     if protocol == "paper":
         return None
     if protocol != "loo":
@@ -736,35 +710,32 @@ _METRICS = ("rmse_mm", "rmse_euclidean_mm", "force_rmse_n", "n_keypoints", "gene
             "n_time_groups", "log_prob")
 
 
-def _evaluate_config(config_id: int, cfg: PipelineConfig, demos: Sequence[Demonstration], folds: list[int] | None,
-                     errors: str) -> list[dict]:
-    """The rows of one configuration: one per fold (a failing fold is a row with its error)."""
-    from .experiments import _record
+def _evaluate_config(config_id: int, cfg: PipelineConfig, demos: Sequence[Demonstration], folds: list[Fold],
+                     errors: str, cache: KeypointCache) -> list[dict]:
+    """The rows of one configuration on the engine: one per fold (a failing fold is a row with its error)."""
+    from .experiments import fold_record
 
-    if folds is None:  # the paper's protocol: the trial whose simplified length is closest to the mean
-        try:
-            counts = _CachedForceLfD(cfg).fit(demos, preprocessed=True).keypoint_counts_
-        except Exception as exc:
-            if errors == "raise":
-                raise
-            return [{"config_id": config_id, "fold": 0, "test_trial": None, "status": "failed",
-                     "error": f"{type(exc).__name__}: {exc}", "seconds": 0.0}]
-        folds = [int(np.argmin(np.abs(counts - counts.mean())))]
+    try:
+        df = cross_validate(ForceLfD(cfg), demos, split=folds, given="keypoint-times", config=cfg, cache=cache,
+                            errors="record")
+    except ForceLfDError as exc:
+        if errors == "raise":
+            raise
+        return [{"config_id": config_id, "fold": f.index, "test_trial": demos[f.test].name, "status": "failed",
+                 "error": f"ForceLfDError: {exc}", "seconds": 0.0} for f in folds]
     rows = []
-    for k, i in enumerate(folds):
-        t0 = time.perf_counter()
-        row: dict[str, object] = {"config_id": config_id, "fold": k, "test_trial": demos[i].name}
-        try:
-            model = _CachedForceLfD(cfg).fit([d for j, d in enumerate(demos) if j != i], preprocessed=True)
-            generated = model.generate(demo=demos[i], preprocessed=True)
-            rec = _record(model, generated, demos[i])
+    for r in df.to_dict("records"):
+        row: dict[str, object] = {"config_id": config_id, "fold": r["fold"], "test_trial": r["test_trial"]}
+        if r["error"]:
+            if errors == "raise":
+                raise ForceLfDError(f"configuration {config_id}, fold {r['fold']} (test {r['test_trial']}): "
+                                    f"{r['error']}")
+            row.update(status="failed", error=f"ForceLfDError: {r['error']}")
+        else:
+            rec = fold_record(r)
             rec["n_keypoints"] = rec.pop("train_keypoints_mean")
             row.update(status="ok", error=None, **rec)
-        except Exception as exc:
-            if errors == "raise":
-                raise
-            row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
-        row["seconds"] = time.perf_counter() - t0
+        row["seconds"] = r["fit_seconds"] + (r.get("generate_seconds") or 0.0)
         rows.append(row)
     return rows
 
@@ -800,7 +771,6 @@ def grid(
     *,
     aggregate: bool = False,
     max_folds: int | None = None,
-    preprocessed: bool = False,
     errors: str = "record",
     progress: bool = False,
 ) -> pd.DataFrame:
@@ -813,14 +783,14 @@ def grid(
     Parameters
     ----------
     demos : sequence of Demonstration
-        The dataset (raw as loaded, or preprocessed with ``preprocessed=True``).
+        The dataset (raw as loaded, or preprocessed: then ``preprocess.*`` cannot be swept to other values).
     grid : mapping of str to list
         Parameter → values; keys as in :func:`expand_grid`.  An unknown key or invalid value is a
         :class:`ForceLfDError` before anything runs.
     base : PipelineConfig, optional
         The configuration the grid's values replace parameters of (default ``PipelineConfig()``).
     protocol : {"paper", "loo"}
-        The paper's single held-out trial (chosen per configuration, as ``evaluate`` does) or leave-one-out.
+        The paper's single held-out trial (selected once per dataset with §3.4's simplification) or leave-one-out.
     n_jobs : int
         joblib workers (``-1``: all cores).
     backend : str, optional
@@ -833,8 +803,6 @@ def grid(
         ``<metric>_std`` and the RMSE's median and quartiles, instead of one row per fold.
     max_folds : int, optional
         Leave-one-out on this many test trials only, evenly spaced over the dataset (a quicker estimate).
-    preprocessed : bool
-        ``demos`` are already preprocessed (then ``preprocess.*`` cannot be swept).
     errors : {"record", "raise"}
         A failing fold becomes a row with ``status="failed"`` and its ``error`` (default), or raises.
     progress : bool
@@ -851,7 +819,7 @@ def grid(
     configs = expand_grid(grid, base)
     params = list(grid)
     df = _evaluate_many(demos, [cfg for _, cfg in configs], protocol=protocol, n_jobs=n_jobs, backend=backend,
-                        scheduler=scheduler, max_folds=max_folds, preprocessed=preprocessed, errors=errors,
+                        scheduler=scheduler, max_folds=max_folds, errors=errors,
                         progress=progress)
     cells = pd.DataFrame([{p: _cell_value(combo[p]) for p in params} for combo, _ in configs])
     df = pd.concat([cells.iloc[df["config_id"].to_numpy()].reset_index(drop=True), df], axis=1)
@@ -869,7 +837,6 @@ def _evaluate_many(
     backend: str | None,
     scheduler: object,
     max_folds: int | None,
-    preprocessed: bool,
     errors: str,
     progress: bool,
 ) -> pd.DataFrame:
@@ -883,15 +850,20 @@ def _evaluate_many(
     demos = list(demos)
     if len(demos) < 2:
         raise ForceLfDError("a sweep needs at least 2 demonstrations")
-    if preprocessed and len({c.preprocess for c in configs}) > 1:
-        raise ForceLfDError("preprocess.* cannot be swept over demonstrations that are already preprocessed")
-    folds = _fold_indices(len(demos), protocol, max_folds)
-    prepared: dict[PreprocessConfig, list[Demonstration]] = {}
+    cache = KeypointCache()
+    loo = _fold_indices(len(demos), protocol, max_folds)
+    prepared: dict[PreprocessConfig, tuple[list[Demonstration], list[Fold]]] = {}
     tasks = []
     for cid, cfg in enumerate(configs):
         if cfg.preprocess not in prepared:
-            prepared[cfg.preprocess] = demos if preprocessed else [preprocess(d, cfg.preprocess) for d in demos]
-        tasks.append((cid, cfg, prepared[cfg.preprocess], folds, errors))
+            pre = ensure_preprocessed(demos, cfg.preprocess, where="grid")
+            if loo is None:  # the paper's test trial: selected once per dataset (§3.4's simplification)
+                folds = paper_split(pre, EXPERIMENTS["3.4"].config.replace(preprocess=cfg.preprocess))
+            else:
+                folds = [Fold(k, i, tuple(j for j in range(len(pre)) if j != i)) for k, i in enumerate(loo)]
+            prepared[cfg.preprocess] = (pre, folds)
+        pre, folds = prepared[cfg.preprocess]
+        tasks.append((cid, cfg, pre, folds, errors, cache))
     rows = []
     for result in _joblib_map(_evaluate_config, tasks, n_jobs=n_jobs, backend=backend, scheduler=scheduler,
                               progress=progress, desc="configurations"):
@@ -917,7 +889,6 @@ def one_at_a_time(
     scheduler: object = None,
     *,
     max_folds: int | None = None,
-    preprocessed: bool = False,
     errors: str = "record",
     progress: bool = False,
 ) -> pd.DataFrame:
@@ -929,7 +900,7 @@ def one_at_a_time(
         Parameter (keys as in :func:`expand_grid`) → the values to try, each with every other parameter at
         ``base``.  All configurations, and ``base`` itself, are evaluated in one parallel batch; configurations
         that coincide (a value equal to the base's) are evaluated once.
-    base, protocol, n_jobs, backend, scheduler, max_folds, preprocessed, errors, progress
+    base, protocol, n_jobs, backend, scheduler, max_folds, errors, progress
         As in :func:`grid` (``protocol`` defaults to leave-one-out here).
 
     Returns
@@ -954,7 +925,7 @@ def one_at_a_time(
             configs.append(cfg)
         ids.append(unique[k])
     df = _evaluate_many(demos, configs, protocol=protocol, n_jobs=n_jobs, backend=backend, scheduler=scheduler,
-                        max_folds=max_folds, preprocessed=preprocessed, errors=errors, progress=progress)
+                        max_folds=max_folds, errors=errors, progress=progress)
     by_config = {cid: g for cid, g in df.groupby("config_id", sort=False)}
     parts = []
     for (param, value, _), cid in zip(items, ids, strict=True):

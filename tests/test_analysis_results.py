@@ -200,7 +200,7 @@ def test_position_quantisation_is_the_shared_range_over_the_groups(processed_dem
 
     train = processed_demos[:5]
     model = ForceLfD(PipelineConfig(magnitudes=("position",), resolution={"position": [100, 50, 10]})).fit(
-        train, preprocessed=True)
+        train)
     q = position_quantisation(model)
     P = np.vstack([d.get("position") for d in train])
     assert q["range_mm"] == pytest.approx(P.max() - P.min())  # one range shared by x, y and z

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from conftest import synthetic_csv, write_folder
-from forcelfd import Demonstration, ForceLfDError, load_demonstrations
+from forcelfd import Demonstration, ForceLfDError, PreprocessConfig, load_demonstrations
 from forcelfd.baselines import BASELINES, GMRTrajectory, MeanTrajectory, ProMPTrajectory
 from forcelfd.metrics import force_rmse, position_rmse
 
@@ -23,7 +23,9 @@ def curve(n: int = 120, duration: float = 4.0, offset: float = 0.0, noise: float
     pos = np.column_stack([100 * s, 20 * np.sin(2 * np.pi * s) + offset, 5 * np.cos(np.pi * s)])
     pos = pos + rng.normal(0, noise, pos.shape) if noise else pos
     vals = pos[:, : len(columns)]
-    return Demonstration(t, vals, columns, name=f"c{seed}", frame="platform")
+    # marked preprocessed (with the default preprocessing): the learners use it as it is
+    return Demonstration(t, vals, columns, name=f"c{seed}", frame="platform",
+                         preprocessing=PreprocessConfig().to_dict())
 
 
 def with_force(d: Demonstration, scale: float = 1.0) -> Demonstration:
@@ -34,7 +36,7 @@ def with_force(d: Demonstration, scale: float = 1.0) -> Demonstration:
 @pytest.mark.parametrize("cls", list(BASELINES.values()), ids=list(BASELINES))
 def test_interface_columns_and_time(cls):
     demos = [with_force(curve(n=80 + 10 * k, duration=3.0 + k, offset=k, seed=k)) for k in range(4)]
-    model = cls(magnitudes=("position", "force")).fit(demos, preprocessed=True)
+    model = cls(magnitudes=("position", "force")).fit(demos)
     assert model.columns_ == ("x", "y", "z", "fx", "fy", "fz")
     tau = np.linspace(0, 1, 37)
     g = model.generate(tau)
@@ -117,7 +119,7 @@ def test_promp_basis_and_band():
 def test_fit_raw_demonstrations(tmp_path):
     folder = write_folder(tmp_path / "raw", {f"t{k}.csv": synthetic_csv(seed=k) for k in range(3)})
     raw = load_demonstrations(folder)
-    model = MeanTrajectory().fit(raw, preprocessed=False)  # preprocesses (crop to contact) itself
+    model = MeanTrajectory().fit(raw)  # preprocesses (crop to contact) itself
     assert model.columns_ == ("x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz", "tx", "ty", "tz")
     assert model.generate(n_points=5).shape == (5, 14)
 
@@ -145,8 +147,9 @@ def test_two_dimensional_position():
     ],
 )
 def test_bad_parameters(make, match):
+    learner = make()  # scikit-learn convention: parameters are stored as given and validated by fit
     with pytest.raises(ForceLfDError, match=match):
-        make()
+        learner.fit([curve(), curve(seed=1)])
 
 
 @pytest.mark.parametrize("cls", list(BASELINES.values()), ids=list(BASELINES))

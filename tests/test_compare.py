@@ -62,7 +62,7 @@ def test_hmm_variant_is_the_ablation_path():
 
 
 def test_same_folds_and_times_for_every_method(small):
-    df = compare_methods(small, METHODS, "loo", MOTION, preprocessed=True, folds=[0, 4])
+    df = compare_methods(small, METHODS, "loo", MOTION, folds=[0, 4])
     assert list(df.columns[:2]) == ["method", "fold"]
     assert len(df) == 2 * len(METHODS)
     for _, g in df.groupby("fold"):
@@ -79,8 +79,8 @@ def test_same_folds_and_times_for_every_method(small):
 
 def test_times_are_the_held_out_key_points(small):
     rows, gen = run_fold(small, 3, ("mean", "promp", "hmm"), MOTION)
-    model = ForceLfD(MOTION).fit([d for i, d in enumerate(small) if i != 3], preprocessed=True)
-    tau = model.keypoints(small[3], preprocessed=True).tau
+    model = ForceLfD(MOTION).fit([d for i, d in enumerate(small) if i != 3])
+    tau = model.keypoints(small[3]).tau
     for name in ("mean", "promp", "hmm"):
         assert np.array_equal(gen[name]["tau"].to_numpy(), tau)
     assert {r["n_points"] for r in rows} == {tau.size}
@@ -92,27 +92,30 @@ def test_times_are_the_held_out_key_points(small):
 
 def test_force_rmse_where_force_is_generated(small):
     cfg = default_config()
-    df = compare_methods(small, ("mean", "hmm"), "loo", cfg, preprocessed=True, folds=[1])
+    df = compare_methods(small, ("mean", "hmm"), "loo", cfg, folds=[1])
     assert np.isfinite(df["force_rmse_n"]).all() and (df["force_rmse_n"] > 0).all()
 
 
 def test_paper_protocol_is_the_ideal_trial(small):
-    df = compare_methods(small, ("mean", "promp"), "paper", MOTION, preprocessed=True)
+    df = compare_methods(small, ("mean", "promp"), "paper", MOTION)
     assert len(df) == 2 and df["fold"].eq(0).all()
-    assert df["test_index"].eq(select_test_trial(small, MOTION, preprocessed=True)).all()
+    # the paper's test trial is selected once per dataset (§3.4's simplification), whatever the configuration
+    assert df["test_index"].eq(select_test_trial(small)).all()
+    other = compare_methods(small, ("mean",), "paper", MOTION.replace(tolerance=0.05))
+    assert other["test_index"].eq(df["test_index"].iloc[0]).all()
     assert fold_indices(small, "loo") == list(range(len(small)))
 
 
 def test_raw_input_is_preprocessed(raw_demos, small):
     a = compare_methods(raw_demos[:10], ("mean",), "loo", MOTION, folds=[2])
-    b = compare_methods(small, ("mean",), "loo", MOTION, preprocessed=True, folds=[2])
+    b = compare_methods(small, ("mean",), "loo", MOTION, folds=[2])
     assert a["rmse_mm"].item() == pytest.approx(b["rmse_mm"].item())
 
 
 def test_gmr_seed_and_options(small):
-    a = compare_methods(small, ("gmr",), "loo", MOTION, preprocessed=True, folds=[0], seed=1,
+    a = compare_methods(small, ("gmr",), "loo", MOTION, folds=[0], seed=1,
                         method_options={"gmr": {"n_components": 3}})
-    b = compare_methods(small, ("gmr",), "loo", MOTION, preprocessed=True, folds=[0], seed=1,
+    b = compare_methods(small, ("gmr",), "loo", MOTION, folds=[0], seed=1,
                         method_options={"gmr": {"n_components": 3}})
     assert a["rmse_mm"].item() == b["rmse_mm"].item()
 
@@ -131,14 +134,14 @@ def test_summarise():
 
 def test_ablation(small):
     steps = (("paper", {}), ("+ centroid", {"decode": "centroid"}), ("+ empirical", {"start": "empirical"}))
-    out, folds = ablation(small, steps, "loo", MOTION, preprocessed=True, folds=[0, 5], return_folds=True)
+    out, folds = ablation(small, steps, "loo", MOTION, folds=[0, 5], return_folds=True)
     assert list(out["step"]) == ["paper", "+ centroid", "+ empirical"]
     assert out["changes"].iloc[0] == "(paper)" and "start=empirical" in out["changes"].iloc[2]
     assert "decode=centroid" in out["changes"].iloc[2]  # cumulative
     assert np.isnan(out["delta_mm"].iloc[0])
     assert out["delta_mm"].iloc[1] == pytest.approx(out["rmse_mm_mean"].iloc[1] - out["rmse_mm_mean"].iloc[0])
     assert set(folds["method"]) == set(out["step"]) and (out["n"] == 2).all()
-    one = ablation(small, steps, "loo", MOTION, preprocessed=True, folds=[0, 5], cumulative=False)
+    one = ablation(small, steps, "loo", MOTION, folds=[0, 5], cumulative=False)
     assert one["changes"].iloc[2] == "start=empirical"
     assert one["delta_mm"].iloc[2] == pytest.approx(one["rmse_mm_mean"].iloc[2] - one["rmse_mm_mean"].iloc[0])
     assert one["rmse_mm_mean"].iloc[1] == pytest.approx(out["rmse_mm_mean"].iloc[1])  # same step both ways
@@ -149,35 +152,35 @@ def test_ablation_reuses_the_compared_hmm_methods(small, monkeypatch):
     import forcelfd.compare as compare
 
     folds = [2, 7]
-    both = compare_methods(small, ("hmm-paper", "hmm"), "loo", MOTION, preprocessed=True, folds=folds)
-    fresh = ablation(small, ABLATION_STEPS, "loo", MOTION, preprocessed=True, folds=folds)
+    both = compare_methods(small, ("hmm-paper", "hmm"), "loo", MOTION, folds=folds)
+    fresh = ablation(small, ABLATION_STEPS, "loo", MOTION, folds=folds)
     runs = []
     real = compare.compare_methods
     monkeypatch.setattr(compare, "compare_methods", lambda d, m, *a, **k: runs.append(list(m)) or real(d, m, *a, **k))
-    reused = compare.ablation(small, ABLATION_STEPS, "loo", MOTION, preprocessed=True, folds=folds, reuse=both)
+    reused = compare.ablation(small, ABLATION_STEPS, "loo", MOTION, folds=folds, reuse=both)
     assert runs == [[label for label, _ in ABLATION_STEPS[1:-1]]]  # first and last step taken from `both`
     pd.testing.assert_frame_equal(fresh, reused)
     assert reused["rmse_mm_mean"].iloc[0] == pytest.approx(both.loc[both["method"] == "hmm-paper", "rmse_mm"].mean())
     assert reused["rmse_mm_mean"].iloc[-1] == pytest.approx(both.loc[both["method"] == "hmm", "rmse_mm"].mean())
     with pytest.raises(ForceLfDError, match="other folds"):
-        ablation(small, ABLATION_STEPS, "loo", MOTION, preprocessed=True, folds=[2], reuse=both)
+        ablation(small, ABLATION_STEPS, "loo", MOTION, folds=[2], reuse=both)
 
 
 def test_bad_input(small):
     with pytest.raises(ForceLfDError, match="protocol"):
-        compare_methods(small, ("mean",), "kfold", MOTION, preprocessed=True)
+        compare_methods(small, ("mean",), "kfold", MOTION)
     with pytest.raises(ForceLfDError, match="unknown method"):
-        compare_methods(small, ("mean", "lstm"), "loo", MOTION, preprocessed=True, folds=[0])
+        compare_methods(small, ("mean", "lstm"), "loo", MOTION, folds=[0])
     with pytest.raises(ForceLfDError, match="twice"):
-        compare_methods(small, ("mean", "mean"), "loo", MOTION, preprocessed=True, folds=[0])
+        compare_methods(small, ("mean", "mean"), "loo", MOTION, folds=[0])
     with pytest.raises(ForceLfDError, match="twice"):
-        compare_methods(small, ("mean",), "loo", MOTION, preprocessed=True, folds=[1, 1])
+        compare_methods(small, ("mean",), "loo", MOTION, folds=[1, 1])
     with pytest.raises(ForceLfDError, match="test_index"):
-        compare_methods(small, ("mean",), "loo", MOTION, preprocessed=True, folds=[99])
+        compare_methods(small, ("mean",), "loo", MOTION, folds=[99])
     with pytest.raises(ForceLfDError, match="not compared"):
-        compare_methods(small, ("mean",), "loo", MOTION, preprocessed=True, folds=[0],
+        compare_methods(small, ("mean",), "loo", MOTION, folds=[0],
                         method_options={"gmr": {"n_components": 2}})
     with pytest.raises(ForceLfDError, match="at least 2"):
-        compare_methods(small[:1], ("mean",), "loo", MOTION, preprocessed=True)
+        compare_methods(small[:1], ("mean",), "loo", MOTION)
     with pytest.raises(ForceLfDError, match="no methods"):
-        compare_methods(small, (), "loo", MOTION, preprocessed=True)
+        compare_methods(small, (), "loo", MOTION)

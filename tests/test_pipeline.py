@@ -15,12 +15,12 @@ from forcelfd.pipeline import ForceLfD, PipelineConfig
 
 @pytest.fixture(scope="module")
 def fitted(processed_demos):
-    return ForceLfD().fit(processed_demos[1:], preprocessed=True)
+    return ForceLfD().fit(processed_demos[1:])
 
 
 def test_fit_generate_in_physical_units(fitted, processed_demos):
     test = processed_demos[0]
-    out = fitted.generate(demo=test, preprocessed=True)
+    out = fitted.generate(demo=test)
     assert list(out.columns[:4]) == ["t", "tau", "symbol", "state"]
     assert list(out.columns[4:]) == list(fitted.columns_) and len(fitted.columns_) == 12
     assert np.all(np.isfinite(out.to_numpy(dtype=float)))
@@ -43,8 +43,8 @@ def test_digital_generation_default_length(fitted):
 
 
 def test_weights_are_divided_out(processed_demos):
-    base = ForceLfD(decode="center").fit(processed_demos, preprocessed=True)
-    heavy = ForceLfD(decode="center", weights={"force": 3.0}).fit(processed_demos, preprocessed=True)
+    base = ForceLfD(decode="center").fit(processed_demos)
+    heavy = ForceLfD(decode="center", weights={"force": 3.0}).fit(processed_demos)
     f = heavy.generate(n_points=40)[["fx", "fy", "fz"]].to_numpy()
     lo, hi = heavy.scaler_.data_min_[2], heavy.scaler_.data_max_[2]
     assert f.min() >= lo - 1e-9 and f.max() <= hi + 1e-9  # in newtons, not weighted units
@@ -99,10 +99,10 @@ def test_save_load_round_trip_and_damage(fitted, tmp_path):
 
 
 def test_dense_and_sparse_hmm_agree(processed_demos):
-    dense = ForceLfD(sparse=False).fit(processed_demos[1:], preprocessed=True)
-    sparse = ForceLfD(sparse=True).fit(processed_demos[1:], preprocessed=True)
-    a = dense.generate(demo=processed_demos[0], preprocessed=True)
-    b = sparse.generate(demo=processed_demos[0], preprocessed=True)
+    dense = ForceLfD(sparse=False).fit(processed_demos[1:])
+    sparse = ForceLfD(sparse=True).fit(processed_demos[1:])
+    a = dense.generate(demo=processed_demos[0])
+    b = sparse.generate(demo=processed_demos[0])
     assert np.array_equal(a["state"], b["state"])
     assert np.isclose(a.attrs["log_prob"], b.attrs["log_prob"])
 
@@ -111,7 +111,7 @@ def test_missing_magnitude_is_named(processed_demos):
     demo = processed_demos[0]
     pos_only = demo.with_columns(demo.t, demo.get("position"), ("x", "y", "z"))
     with pytest.raises(ForceLfDError, match="has no velocity"):
-        ForceLfD().fit([pos_only], preprocessed=True)
+        ForceLfD().fit([pos_only])
 
 
 def test_lasa_position_velocity():
@@ -127,13 +127,13 @@ def test_lasa_position_velocity():
 
 
 def test_test_trial_selection_is_closest_to_mean(processed_demos):
-    idx = select_test_trial(processed_demos, preprocessed=True)
-    counts = ForceLfD(EXPERIMENTS["3.4"].config).fit(processed_demos, preprocessed=True).keypoint_counts_
+    idx = select_test_trial(processed_demos)
+    counts = ForceLfD(EXPERIMENTS["3.4"].config).fit(processed_demos).keypoint_counts_
     assert abs(counts[idx] - counts.mean()) == np.min(np.abs(counts - counts.mean()))
 
 
 def test_paper_experiments_table(processed_demos):
-    df = run_paper_experiments(processed_demos, preprocessed=True)
+    df = run_paper_experiments(processed_demos)
     assert len(df) == 2 * len(EXPERIMENTS)
     assert df["rmse_mm"].between(0.01, 10).all()
     assert (df["test_trial"].nunique()) == 1  # the same test trial for every experiment, as the paper says
@@ -144,9 +144,9 @@ def test_paper_experiments_table(processed_demos):
 
 
 def test_run_experiment_overrides_and_loo(processed_demos):
-    rec = run_experiment("3.3b", processed_demos, preprocessed=True, tolerance=0.02)
+    rec = run_experiment("3.3b", processed_demos, tolerance=0.02)
     assert rec["tolerance"] == 0.02 and "force_rmse_n" in rec
-    loo = evaluate(processed_demos[:5], EXPERIMENTS["3.1b"].config, protocol="loo", preprocessed=True)
+    loo = evaluate(processed_demos[:5], EXPERIMENTS["3.1b"].config, protocol="loo")
     assert len(loo) == 5 and loo["test_trial"].nunique() == 5
     with pytest.raises(ForceLfDError, match="protocol"):
-        evaluate(processed_demos[:3], protocol="kfold", preprocessed=True)
+        evaluate(processed_demos[:3], protocol="kfold")

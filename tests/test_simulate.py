@@ -256,7 +256,7 @@ def test_keypoint_statistics_of_committed_data():
     n = np.array([d.n_samples for d in demos])
     assert n.min() >= 40 and n.max() <= 105 and 65 <= n.mean() <= 80
     sets = [("position",), ("position", "velocity"), ("position", "velocity", "force", "torque")]
-    counts = [pipe.ForceLfD(magnitudes=m, tolerance=0.005).fit(demos, preprocessed=True).keypoint_counts_
+    counts = [pipe.ForceLfD(magnitudes=m, tolerance=0.005).fit(demos).keypoint_counts_
               for m in sets]
     k3, k6, k12 = (c.mean() for c in counts)
     assert k3 >= 8  # the hand wobbles across the line: more than the path's corners

@@ -99,7 +99,7 @@ def test_columns_subset_and_holding_outside_the_key_points():
 
 
 def test_on_a_fitted_model(processed_demos):
-    model = ForceLfD().fit(processed_demos[:6], preprocessed=True)
+    model = ForceLfD().fit(processed_demos[:6])
     gen = model.generate()
     out = dense_trajectory(gen, 100.0)
     assert np.isclose(out.attrs["duration_s"], model.train_duration_, atol=0.005)
