@@ -73,6 +73,42 @@ def _preprocess_all(model, demos, skip_bad: bool):
     return out
 
 
+def _check_outputs(args) -> None:
+    """Refuse, before any work, an output that would overwrite or write into one of the command's inputs.
+
+    Every subcommand that writes declares, with ``set_defaults``, ``out_kind`` (``"file"`` or ``"folder"``: what
+    ``--out`` names), ``inputs`` (argument name -> what it is, for messages) and, optionally,
+    ``implicit_inputs`` (a function of the arguments giving ``(role, path)`` pairs for inputs read by default,
+    such as the embedded ``data/raw``).  See :func:`forcelfd.outputs.check_output`.
+    """
+    kind = getattr(args, "out_kind", None)
+    if kind is None or getattr(args, "out", None) is None:
+        return
+    from .outputs import check_output
+
+    inputs = [(role, getattr(args, dest, None)) for dest, role in getattr(args, "inputs", {}).items()]
+    implicit = getattr(args, "implicit_inputs", None)
+    if implicit is not None:
+        inputs += list(implicit(args))
+    check_output(args.out, inputs, folder=kind == "folder")
+
+
+def _default_dataset(args) -> list:
+    """The embedded dataset, when a command reads it because no DATA_DIR was given."""
+    from .paths import repo_root
+
+    return [] if getattr(args, "data_dir", None) else [("dataset folder", repo_root() / "data" / "raw")]
+
+
+def _repository_inputs(args) -> list:
+    """What ``reproduce`` reads or rewrites besides its --out folder: the notebooks and the data folders."""
+    from .paths import repo_root
+
+    root = repo_root()
+    return [("notebooks folder", root / "notebooks"), ("dataset folder", root / "data" / "raw"),
+            ("processed-data folder (written by the notebooks)", root / "data" / "processed")]
+
+
 def _write_csv(df, path: str | Path, float_format: str = "%.6g") -> None:
     from ._atomic import atomic_write
 
@@ -243,7 +279,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="'paper' (default: the paper's experiment, data/raw), 'timing' (strong timing variability: "
                         "segment speeds, hesitations, presses of 0.8-3 s) or 'two-routes' (the obstacle crossed in a "
                         "left or a right lane); see forcelfd.simulate")
-    s.set_defaults(func=cmd_simulate)
+    s.set_defaults(func=cmd_simulate, out_kind="folder", inputs={})
 
     s = sub.add_parser("train", help="fit a model to a dataset folder and save it")
     s.add_argument("data_dir", metavar="DATA_DIR", help="folder of trial CSV files and metadata.json")
@@ -255,7 +291,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "the configuration as given with it")
     s.add_argument("--out", required=True, help="model file to write (.npz)")
     s.add_argument("--skip-bad", action="store_true", help="skip trials that fail validation, reporting them")
-    s.set_defaults(func=cmd_train)
+    s.set_defaults(func=cmd_train, out_kind="file",
+                   inputs={"data_dir": "dataset folder", "config": "configuration file"})
 
     s = sub.add_parser("generate", help="generate a trajectory from a saved model")
     s.add_argument("model", metavar="MODEL", help="model file written by 'forcelfd train'")
@@ -266,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write a dense, time-parameterised reference at this controller rate (shape-preserving)")
     s.add_argument("--duration", type=float, default=None, metavar="S",
                    help="duration of the dense reference [s] (default: the training demonstrations' mean)")
-    s.set_defaults(func=cmd_generate)
+    s.set_defaults(func=cmd_generate, out_kind="file", inputs={"model": "model file"})
 
     s = sub.add_parser("evaluate", help="evaluate a configuration on a dataset (paper protocol or leave-one-out)")
     s.add_argument("data_dir", metavar="DATA_DIR")
@@ -278,7 +315,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="compare these methods on the same folds (default: only the configured HMM)")
     s.add_argument("--out", required=True, help="results CSV (one row per fold)")
     s.add_argument("--skip-bad", action="store_true", help="skip trials that fail validation, reporting them")
-    s.set_defaults(func=cmd_evaluate)
+    s.set_defaults(func=cmd_evaluate, out_kind="file",
+                   inputs={"data_dir": "dataset folder", "config": "configuration file"})
 
     s = sub.add_parser("experiments", help="run the paper's experiments (§3.1-3.5) and print the table")
     s.add_argument("data_dir", metavar="DATA_DIR", nargs="?", default=None,
@@ -286,7 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, help="folder for experiments.csv and experiments.md")
     s.add_argument("--variant", nargs="+", choices=["paper", "forcelfd"], default=["paper", "forcelfd"],
                    help="decoding variants to run (default both)")
-    s.set_defaults(func=cmd_experiments)
+    s.set_defaults(func=cmd_experiments, out_kind="folder", inputs={"data_dir": "dataset folder"},
+                   implicit_inputs=_default_dataset)
 
     s = sub.add_parser("sweep", help="run a notebook over a parameter grid with papermill (resumable)")
     s.add_argument("notebook", metavar="NOTEBOOK", help="the notebook to sweep (its 'parameters' cell names)")
@@ -294,7 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, help="folder for the runs and summary.csv")
     s.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on a Dask cluster at this address")
-    s.set_defaults(func=cmd_sweep)
+    s.set_defaults(func=cmd_sweep, out_kind="folder", inputs={"notebook": "notebook", "grid": "grid file"})
 
     s = sub.add_parser("reproduce", help="execute the numbered notebooks in order (papermill), refresh figures/")
     s.add_argument("--out", default=None, help="folder for the executed notebooks (default _build/notebooks)")
@@ -302,14 +341,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only notebooks whose name matches: comma-separated globs, substrings or number "
                         "ranges, e.g. '05' or '01-10,12'")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
-    s.set_defaults(func=cmd_reproduce)
+    s.set_defaults(func=cmd_reproduce, out_kind="folder", inputs={}, implicit_inputs=_repository_inputs)
 
     s = sub.add_parser("bench", help="run the speed benchmarks against rdp, hmmlearn and the speed targets")
     s.add_argument("--quick", action="store_true", help="small sizes (seconds, for CI) instead of the full suite")
     s.add_argument("--only", default=None, metavar="CASE",
                    help="run only these cases: names or prefixes, comma-separated (e.g. 'dp', 'hmm-large')")
     s.add_argument("--out", default=None, metavar="CSV", help="also write the rows to this CSV file")
-    s.set_defaults(func=cmd_bench)
+    s.set_defaults(func=cmd_bench, out_kind="file", inputs={})
     return p
 
 
@@ -319,8 +358,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
-            parser.print_help()
-            return 2
+            commands = ", ".join(next(a for a in parser._actions if a.dest == "command").choices)
+            raise ForceLfDError(f"no command given; expected one of {commands} (see '{PROG} --help')")
+        _check_outputs(args)
         return int(args.func(args) or 0)
     except ForceLfDError as exc:
         print(f"{PROG}: error: {_one_line(str(exc))}", file=sys.stderr)
