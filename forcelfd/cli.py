@@ -13,6 +13,9 @@ from pathlib import Path
 from .errors import ForceLfDError
 
 PROG = "forcelfd"
+#: Largest ``generate --n-points`` (the Viterbi sequence length; its memory grows with points x states).  A dense
+#: reference of more samples is ``--rate`` (bounded by :data:`forcelfd.trajectory.MAX_DENSE_SAMPLES`).
+MAX_N_POINTS = 100_000
 
 
 class _Parser(argparse.ArgumentParser):
@@ -161,16 +164,23 @@ def cmd_train(args) -> int:
 def cmd_generate(args) -> int:
     from .pipeline import ForceLfD
 
-    model = ForceLfD.load(args.model)
-    if args.n_points is not None and args.n_points < 2:
-        raise ForceLfDError(f"--n-points must be at least 2, got {args.n_points}")
+    if args.n_points is not None and not 2 <= args.n_points <= MAX_N_POINTS:
+        raise ForceLfDError(f"--n-points must be an integer from 2 to {MAX_N_POINTS:,}, got {args.n_points} "
+                            "(for a dense reference at a controller rate use --rate)")
     if args.duration is not None and args.rate is None:
         raise ForceLfDError("--duration needs --rate (the controller rate of the dense reference)")
+    model = ForceLfD.load(args.model)
+    if args.rate is not None:
+        duration = args.duration if args.duration is not None else model.train_duration_
+        if args.rate > 0 and duration > 0 and args.rate * duration < 1:  # other bad values: dense_trajectory says
+            raise ForceLfDError(f"--rate {args.rate:g} Hz gives less than one control period over the "
+                                f"{duration:g} s movement (the reference would be stretched to {1 / args.rate:g} s); "
+                                f"expected at least 1/duration = {1 / duration:.3g} Hz")
     df = model.generate(n_points=args.n_points)
     if args.rate is not None:
         from .trajectory import dense_trajectory
 
-        df = dense_trajectory(df, args.rate, args.duration if args.duration is not None else model.train_duration_)
+        df = dense_trajectory(df, args.rate, duration)
     # 10 significant digits: with 6, positions of a few hundred mm were rounded to 1 µm (at 500 Hz the finite
     # difference of the written position then disagreed with the written velocity by ~1 mm/s) and timestamps
     # of long or fast references repeated.
@@ -233,6 +243,9 @@ def cmd_experiments(args) -> int:
 def cmd_reproduce(args) -> int:
     from .reproduce import reproduce
 
+    if args.only is not None and not args.only.replace(",", " ").strip():  # as bench: an empty --only is an error
+        raise ForceLfDError(f"reproduce: --only {args.only!r} names no notebook; expected numbers, ranges or names, "
+                            "e.g. '05' or '01-10,12'")
     res = reproduce(args.out, only=args.only, progress=not args.no_progress)
     for name, seconds in res["notebooks"]:
         print(f"{name}: {seconds:.1f} s")
@@ -298,7 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("model", metavar="MODEL", help="model file written by 'forcelfd train'")
     s.add_argument("--out", required=True, help="trajectory CSV to write")
     s.add_argument("--n-points", type=int, default=None,
-                   help="length of the uniform observation sequence (default: mean simplified training length)")
+                   help="length of the uniform observation sequence, 2 to 100,000 (default: mean simplified "
+                        "training length)")
     s.add_argument("--rate", type=float, default=None, metavar="HZ",
                    help="write a dense, time-parameterised reference at this controller rate (shape-preserving)")
     s.add_argument("--duration", type=float, default=None, metavar="S",
