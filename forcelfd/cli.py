@@ -38,12 +38,6 @@ def _load(data_dir: str | None, skip_bad: bool = False):
             print(f"forcelfd: skipped {path}: {_one_line(_without_prefix(why, path))}", file=sys.stderr)
 
 
-def _config(path: str | None):
-    from .pipeline import PipelineConfig
-
-    return PipelineConfig.from_json(path) if path else PipelineConfig()
-
-
 def _fit_magnitudes(cfg, demos, explicit: bool):
     """Without ``--config``, learn without torque when the (preprocessed) demonstrations have force but no torque.
 
@@ -103,6 +97,12 @@ def _default_dataset(args) -> list:
     return [] if getattr(args, "data_dir", None) else [("dataset folder", repo_root() / "data" / "raw")]
 
 
+def _raw_dir() -> Path:
+    from .paths import repo_root
+
+    return repo_root() / "data" / "raw"
+
+
 def _repository_inputs(args) -> list:
     """What ``reproduce`` reads or rewrites besides its --out folder: the notebooks and the data folders."""
     from .paths import repo_root
@@ -110,6 +110,35 @@ def _repository_inputs(args) -> list:
     root = repo_root()
     return [("notebooks folder", root / "notebooks"), ("dataset folder", root / "data" / "raw"),
             ("processed-data folder (written by the notebooks)", root / "data" / "processed")]
+
+
+class _ListAction(argparse.Action):
+    """A list option whose values may be given space- or comma-separated (``--methods mean,promp hmm``), each
+    checked against ``choices`` (a callable giving them, so registries are read only when parsing)."""
+
+    def __init__(self, option_strings, dest, valid=None, **kwargs):
+        self.valid = valid
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        items = [v.strip() for value in (values if isinstance(values, list) else [values])
+                 for v in str(value).split(",") if v.strip()]
+        if not items:
+            raise ForceLfDError(f"{option_string}: no values given")
+        valid = self.valid() if callable(self.valid) else self.valid
+        bad = [v for v in items if valid is not None and v not in valid]
+        if bad:
+            raise ForceLfDError(f"{option_string}: unknown {', '.join(map(repr, bad))}; expected some of "
+                                f"{', '.join(valid)}")
+        if len(set(items)) != len(items):
+            raise ForceLfDError(f"{option_string}: a value is listed twice: {', '.join(items)}")
+        setattr(namespace, self.dest, items)
+
+
+def _learner_names() -> tuple[str, ...]:
+    from .learners import names
+
+    return names()
 
 
 def _write_csv(df, path: str | Path, float_format: str = "%.6g") -> None:
@@ -130,27 +159,35 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-def _variant(cfg, variant: str | None, explicit_config: bool):
-    """Apply a named variant's decoding settings on top of ``cfg``.
+def _base_config(path: str | None):
+    """The configuration file's, or the paper's §3.4 configuration (the presets' base) without one."""
+    from .pipeline import PipelineConfig
+    from .presets import EXPERIMENTS
 
-    ``variant`` None means ``"hmm"`` (the variant that leave-one-out evaluation found best, notebook 12)
-    without ``--config``, and the configuration as given with it.
+    return PipelineConfig.from_json(path) if path else EXPERIMENTS["3.4"].config
+
+
+def _variant(cfg, variant: str | None, explicit_config: bool):
+    """Apply a named preset (:data:`forcelfd.presets.VARIANTS`) on top of ``cfg``; returns (config, name).
+
+    ``variant`` None means :data:`forcelfd.presets.DEFAULT_VARIANT` (``"hmm"``, the variant that leave-one-out
+    evaluation found best, notebook 12) without ``--config``, and the configuration as given with it (name None).
     """
+    from .presets import DEFAULT_VARIANT, preset
+
     if variant is None:
         if explicit_config:
-            return cfg
-        variant = "hmm"
-    from .compare import HMM_VARIANT
-    from .experiments import VARIANTS
-
-    return cfg.replace(**{**VARIANTS, "hmm": HMM_VARIANT}[variant])
+            return cfg, None
+        variant = DEFAULT_VARIANT
+    return preset(variant, cfg), variant
 
 
 def cmd_train(args) -> int:
     from .pipeline import ForceLfD
 
     demos = _load(args.data_dir, args.skip_bad)
-    cfg = _variant(_config(args.config), args.variant, args.config is not None)
+    cfg, applied = _variant(_base_config(args.config), args.variant, args.config is not None)
+    print(_used(args, applied))
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
     model = ForceLfD(_fit_magnitudes(cfg, demos, args.config is not None))
     model.fit(demos)
@@ -189,19 +226,30 @@ def cmd_generate(args) -> int:
     return 0
 
 
+def _used(args, variant_applied: str | None) -> str:
+    """The line every command prints: the variant and the configuration file it used."""
+    source = args.config if args.config else "none (the paper's §3.4 configuration)"
+    return f"variant: {variant_applied or 'as in the configuration file'}; configuration file: {source}"
+
+
 def cmd_evaluate(args) -> int:
     from .pipeline import ForceLfD
 
     demos = _load(args.data_dir, args.skip_bad)
-    cfg = _config(args.config)
+    cfg, applied = _variant(_base_config(args.config), args.variant, args.config is not None)
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
     cfg = _fit_magnitudes(cfg, demos, args.config is not None)
+    print(_used(args, applied))
     if args.methods:
         from .compare import compare_methods, summarise
 
-        df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg)
+        df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg, given=args.given)
+        for m, g in df.groupby("method", sort=False):
+            if (g["error"].fillna("").astype(str) != "").all():
+                raise ForceLfDError(f"method {m!r} failed on every fold: {g['error'].iloc[0]}")
         _write_csv(df, args.out)
         summary = summarise(df)
+        print(f"given: {args.given}; rmse_mm is the per-axis position RMSE, rmse_euclidean_mm the Euclidean one")
         print(summary.reset_index().to_string(index=False, float_format=lambda v: f"{v:.3f}"))
         print(f"wrote {args.out}")
         return 0
@@ -209,8 +257,9 @@ def cmd_evaluate(args) -> int:
 
     df = evaluate(demos, cfg, protocol=args.protocol)
     _write_csv(df, args.out)
-    print(f"{args.protocol}: {len(df)} fold(s); position RMSE {df['rmse_mm'].mean():.3f} mm "
-          f"(sd {df['rmse_mm'].std(ddof=0):.3f}); wrote {args.out}")
+    print(f"{args.protocol}, given keypoint-times: {len(df)} fold(s); position RMSE per axis "
+          f"{df['rmse_mm'].mean():.3f} mm (sd {df['rmse_mm'].std(ddof=0):.3f}), Euclidean "
+          f"{df['rmse_euclidean_mm'].mean():.3f} mm; wrote {args.out}")
     return 0
 
 
@@ -237,6 +286,23 @@ def cmd_experiments(args) -> int:
         fh.write(table + "\n")
     print(table)
     print(f"wrote {out / 'experiments.csv'} and {out / 'experiments.md'}")
+    return 0
+
+
+def cmd_benchmark(args) -> int:
+    from .benchmark import run_benchmark, summarise, summary_markdown, write_benchmark
+
+    folds = run_benchmark(args.datasets, args.methods, given=args.given, splits=args.split, n_jobs=args.jobs,
+                          seed=args.seed, progress=not args.no_progress, lasa_shapes=args.lasa_shapes)
+    failed = folds[folds["error"].fillna("").astype(str) != ""]
+    for m, g in folds.groupby("method", sort=False):
+        if len(g) and (g["error"].fillna("").astype(str) != "").all():
+            raise ForceLfDError(f"method {m!r} failed on every fold: {g['error'].iloc[0]}")
+    summary = summarise(folds)
+    paths = write_benchmark(args.out, folds, summary)
+    print(summary_markdown(summary))
+    print(f"{len(folds)} rows ({len(failed)} failed folds) in {folds.attrs.get('seconds', float('nan')):.1f} s; "
+          f"given {', '.join(args.given)}; wrote {', '.join(str(p) for p in paths)}")
     return 0
 
 
@@ -296,7 +362,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("train", help="fit a model to a dataset folder and save it")
     s.add_argument("data_dir", metavar="DATA_DIR", help="folder of trial CSV files and metadata.json")
-    s.add_argument("--config", help="pipeline configuration JSON (default: forcelfd's defaults)")
+    s.add_argument("--config", help="pipeline configuration JSON (default: the paper's §3.4 configuration)")
     s.add_argument("--variant", choices=("hmm", "forcelfd", "paper"), default=None,
                    help="decoding settings applied on top of the configuration: 'hmm' (centroid decoding, estimated "
                         "start, pseudo-emissions 0.1: the best in leave-one-out evaluation), 'forcelfd' (centroid, "
@@ -322,11 +388,18 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("evaluate", help="evaluate a configuration on a dataset (paper protocol or leave-one-out)")
     s.add_argument("data_dir", metavar="DATA_DIR")
     s.add_argument("--config", help="pipeline configuration JSON")
-    s.add_argument("--protocol", choices=["paper", "loo"], default="paper",
-                   help="'paper': one held-out trial of mean simplified length; 'loo': leave-one-out")
-    s.add_argument("--methods", nargs="+", default=None,
-                   choices=["mean", "gmr", "promp", "hmm-paper", "hmm"],
-                   help="compare these methods on the same folds (default: only the configured HMM)")
+    s.add_argument("--protocol", choices=["paper", "loo", "louo"], default="paper",
+                   help="'paper' (default): one held-out trial of mean simplified length, selected once per dataset; "
+                        "'loo': leave one trial out; 'louo': leave one user out")
+    s.add_argument("--variant", choices=("hmm", "forcelfd", "paper"), default=None,
+                   help="preset applied on top of the configuration (as for train): default 'hmm' without --config, "
+                        "the configuration as given with it")
+    s.add_argument("--given", choices=("none", "start", "keypoint-times"), default="keypoint-times",
+                   help="with --methods: what each learner is given of the held-out trial (default keypoint-times, "
+                        "the paper's protocol; 'forcelfd benchmark' defaults to start)")
+    s.add_argument("--methods", nargs="+", action=_ListAction, valid=_learner_names, default=None, metavar="NAME",
+                   help="compare these learners on the same folds, space- or comma-separated (default: only the "
+                        "configured HMM)")
     s.add_argument("--out", required=True, help="results CSV (one row per fold)")
     s.add_argument("--skip-bad", action="store_true", help="skip trials that fail validation, reporting them")
     s.set_defaults(func=cmd_evaluate, out_kind="file",
@@ -356,6 +429,29 @@ def build_parser() -> argparse.ArgumentParser:
                         "ranges, e.g. '05' or '01-10,12'")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(func=cmd_reproduce, out_kind="folder", inputs={}, implicit_inputs=_repository_inputs)
+
+    s = sub.add_parser("benchmark", help="compare every learner on every dataset and split, given the start state")
+    from .benchmark import DATASETS
+    from .evaluation import GIVEN, SPLITS
+
+    s.add_argument("--datasets", nargs="+", action=_ListAction, valid=DATASETS, default=list(DATASETS),
+                   metavar="NAME", help=f"datasets, space- or comma-separated (default all: {', '.join(DATASETS)})")
+    s.add_argument("--methods", nargs="+", action=_ListAction, valid=_learner_names, default=None, metavar="NAME",
+                   help="learners, space- or comma-separated (default every registered learner; see "
+                        "forcelfd.learners.names())")
+    s.add_argument("--given", nargs="+", action=_ListAction, valid=GIVEN, default=["start"], metavar="WHAT",
+                   help=f"what each learner is given of the held-out trial: {', '.join(GIVEN)} (default start)")
+    s.add_argument("--split", nargs="+", action=_ListAction, valid=SPLITS, default=["paper", "loo", "louo"],
+                   metavar="SPLIT", help="paper (the paper's single test trial), loo (leave one trial out), louo "
+                                         "(leave one user out; skipped for LASA, which has no users); default all")
+    s.add_argument("--lasa-shapes", nargs="+", action=_ListAction, valid=None, default=None, metavar="SHAPE",
+                   help="restrict LASA to these shapes (default all 30)")
+    s.add_argument("--jobs", type=int, default=1, help="parallel workers (identical numbers; default 1)")
+    s.add_argument("--seed", type=int, default=0, help="seed of the learners that take one (default 0)")
+    s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.add_argument("--out", required=True, help="folder for folds.csv, summary.csv and summary.md")
+    s.set_defaults(func=cmd_benchmark, out_kind="folder", inputs={},
+                   implicit_inputs=lambda args: [("dataset folder", _raw_dir())])
 
     s = sub.add_parser("bench", help="run the speed benchmarks against rdp, hmmlearn and the speed targets")
     s.add_argument("--quick", action="store_true", help="small sizes (seconds, for CI) instead of the full suite")

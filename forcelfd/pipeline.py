@@ -534,9 +534,10 @@ class ForceLfD(TrajectoryLearner):
             preprocessed.
         start : mapping or ndarray of shape (n_features,), optional
             The robot's measured start state (physical units, :func:`forcelfd.learner.check_start`).  The
-            discrete HMM has no model of how the start relates to the rest of the movement: the decoded
-            trajectory is shifted to begin there, the shift fading linearly to zero at ``tau = 1``
-            (:func:`forcelfd.learner.blend_start`).
+            path's first state is drawn from :meth:`start_distribution` (the start probabilities re-weighted
+            by closeness to the measured start, which picks the route of the nearest training starts), and
+            the decoded trajectory is shifted to begin at the start, the shift fading linearly to zero at
+            ``tau = 1`` (:func:`forcelfd.learner.blend_start`).
 
         Returns
         -------
@@ -592,8 +593,10 @@ class ForceLfD(TrajectoryLearner):
         if tau.ndim != 1 or tau.size == 0:
             raise ForceLfDError("generate: tau must be a non-empty 1-D array of normalised times")
         symbols = self.observation_sequence(tau)
+        s0 = check_start(start, self.columns_)
+        startprob = self.startprob_ if s0 is None else self.start_distribution(s0)
         try:
-            log_prob, states = hmm.viterbi(symbols, self.startprob_, self.transmat_, self.emissionprob_)
+            log_prob, states = hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
         except ForceLfDError as exc:
             msg = str(exc)
             if "no state emits it" in msg and self.config.pseudo_emissions == 0:
@@ -604,7 +607,6 @@ class ForceLfD(TrajectoryLearner):
             source = getattr(self, "model_file_", None)  # a loaded model's messages name its file
             raise ForceLfDError(f"{source}: {msg}" if source else msg) from None
         X = self.decode_states(states)
-        s0 = check_start(start, self.columns_)
         if s0 is not None:
             X = blend_start(np.clip(tau, 0.0, 1.0), X, X[0], s0)
         df = pd.DataFrame(X, columns=list(self.columns_))
@@ -614,6 +616,32 @@ class ForceLfD(TrajectoryLearner):
         df.insert(0, "t", tau * self.train_duration_)
         df.attrs["log_prob"] = float(log_prob)
         return df
+
+    def start_distribution(self, start: np.ndarray) -> np.ndarray:
+        """Start probabilities given a measured start state, shape (n_states,).
+
+        ``p(s) ∝ startprob_(s) exp(-d(s)^2 / (2 h^2))`` with ``d(s)`` the distance, in the weighted normalised
+        space, between state ``s``'s decoded value and the start, and the bandwidth ``h`` half the median
+        distance of the states that can start (so the nearest training starts dominate).  Falls back to
+        ``startprob_`` when the weights vanish.
+
+        Parameters
+        ----------
+        start : ndarray, shape (n_features,)
+            Physical units, in ``columns_`` order.
+        """
+        self._check_fitted()
+        pi = np.asarray(self.startprob_, dtype=float).ravel()
+        z0 = self.scaler_.transform(np.asarray(start, dtype=float)[None, :])[0]
+        support = np.flatnonzero(pi > 0)
+        d = np.linalg.norm(self.codebook_.decode(support) - z0, axis=1)
+        h = 0.5 * float(np.median(d))
+        if not np.isfinite(h) or h <= 0:
+            return pi
+        w = np.zeros_like(pi)
+        w[support] = pi[support] * np.exp(-0.5 * ((d - d.min()) / h) ** 2)
+        total = w.sum()
+        return w / total if np.isfinite(total) and total > 0 else pi
 
     def fold_info(self, generated: pd.DataFrame) -> dict:
         """Diagnostics of one generation for an evaluation row: states, time groups, key points, log-probability."""
