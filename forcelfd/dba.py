@@ -134,13 +134,16 @@ class DBATrajectory(TimeLearner):
     **Start conditioning** (``start_conditioning``):
 
     ``"regression"`` (default)
-        The model of how the start relates to the rest, learned from the alignments: for every barycentre
-        point ``i``, the ridge regression (``start_ridge`` on the correlation matrix of the standardised
-        starts, as :class:`~forcelfd.baselines.MeanTrajectory`) of each demonstration's mean aligned value
-        ``a_d,i`` on that demonstration's first sample ``s_d``; the barycentre is shifted by
-        ``G_i (s - mean s) / sd s``.  What remains between the shifted trajectory at ``tau = 0`` and the
-        measured start is then removed by :func:`forcelfd.learner.blend_start` (the robot is there), so the
-        output starts exactly at the start.
+        How the demonstrations move with their start, time-paired: at every barycentre time ``time_[i]``, the
+        ridge regression (``start_ridge`` on the correlation matrix of the standardised starts, as
+        :class:`~forcelfd.baselines.MeanTrajectory`) of each demonstration's deviation from the demonstrations'
+        mean there, ``x_d(time_[i]) - mean_d' x_d'(time_[i])``, on its first sample ``s_d``; the barycentre is
+        shifted by ``G_i (s - mean s) / sd s``.  (Not the DTW-aligned values: DTW absorbs part of an offset by
+        warping — on a smooth path it matches each point to the demonstration's sample closest to the
+        barycentre — so aligned deviations underestimate, and distort, how a demonstration follows its start;
+        on offset synthetic paths the aligned variant was worse than no conditioning at all.)  What remains
+        between the shifted trajectory at ``tau = 0`` and the measured start is then removed by
+        :func:`forcelfd.learner.blend_start` (the robot is there), so the output starts exactly at the start.
     ``"blend"``
         :func:`~forcelfd.learner.blend_start` alone.
 
@@ -165,8 +168,6 @@ class DBATrajectory(TimeLearner):
         Standardised units.
     time_ : ndarray, shape (L,)
         Normalised time of each barycentre point, non-decreasing in [0, 1].
-    aligned_ : ndarray, shape (n_demos, L, n_features)
-        Each demonstration's mean aligned value per barycentre point (standardised).
     n_iter_ : int
     converged_ : bool
     inertia_ : ndarray, shape (n_iter_ + 1,)
@@ -203,26 +204,25 @@ class DBATrajectory(TimeLearner):
         with single_thread():
             B, paths, n_iter, converged, inertia = dba_barycentre(Zs, init, self.max_iter, self.tol)
         n, F = len(Zs), Z.shape[1]
-        # Per demonstration and barycentre point: the mean aligned normalised time and value.
+        # Per demonstration and barycentre point: the mean aligned normalised time.
         key = np.concatenate([k * L + p[:, 0] for k, p in enumerate(paths)])
         count = np.bincount(key, minlength=n * L).astype(float)
         t_sum = np.bincount(key, weights=np.concatenate([tau[p[:, 1]] for tau, p in zip(taus, paths, strict=True)]),
                             minlength=n * L)
         self.time_ = (t_sum / count).reshape(n, L).mean(axis=0)
         self.time_ = np.maximum.accumulate(np.clip(self.time_, 0.0, 1.0))  # guard against rounding only
-        aligned = _group_mean(key, np.vstack([Y[p[:, 1]] for Y, p in zip(Zs, paths, strict=True)]), n * L)
-        self.aligned_ = aligned.reshape(n, L, F)
         self.barycentre_ = B
         self.n_iter_ = n_iter
         self.converged_ = converged
         self.inertia_ = inertia
-        # Start regression: each demonstration's aligned values on its own first sample.
+        # Start regression: each demonstration's time-paired deviation at the barycentre's times on its start.
         starts = np.stack([Y[0] for Y in Zs])
         self.start_mean_ = starts.mean(axis=0)
         s0 = starts.std(axis=0)
         self.start_scale_ = np.where(s0 > 0, s0, 1.0)
         Z0 = (starts - self.start_mean_) / self.start_scale_
-        dev = (self.aligned_ - self.aligned_.mean(axis=0)).reshape(n, -1)
+        paired = np.stack([interp_columns(self.time_, tau, Y) for tau, Y in zip(taus, Zs, strict=True)])
+        dev = (paired - paired.mean(axis=0)).reshape(n, -1)
         A = Z0.T @ Z0 / n + self.start_ridge * np.eye(F)
         self.start_gain_ = np.linalg.solve(A, Z0.T @ dev / n).reshape(F, L, F)
 
