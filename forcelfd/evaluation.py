@@ -27,7 +27,9 @@ method comparison and the benchmark — runs on :func:`cross_validate`.
     The paper's protocol: the normalised times of the held-out trial's key points (its simplification under
     the reference configuration, scaled by a scaler fitted on the training trials); every learner is
     generated and scored at those times, and a learner that uses its query times as an observation sequence
-    (the HMM, ``uses_keypoint_times``) uses them.
+    (the HMM, ``uses_keypoint_times``) uses them.  Under ``none`` and ``start`` such a learner generates its
+    own observation sequence (the paper's §3.5 uniform "digital" sequence, ``generate_at``) and is
+    interpolated at the uniform times.
 
 The learner only ever receives a :class:`Query` built by :func:`query_for` — normalised times and, under
 ``start``, one sample — never the held-out demonstration itself.
@@ -300,7 +302,10 @@ def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, Tra
         if est is not None:
             t1 = time.perf_counter()
             try:
-                gen = est.generate(query.tau, start=query.start)
+                if given != "keypoint-times" and est.uses_keypoint_times:
+                    gen = est.generate_at(query.tau, start=query.start)  # its own observation sequence (§3.5)
+                else:
+                    gen = est.generate(query.tau, start=query.start)
             except ForceLfDError as exc:  # e.g. no Viterbi path of non-zero probability
                 if errors == "raise":
                     raise ForceLfDError(f"fold {fold.index} (test {test.name}), {label}: generate: {exc}") from None

@@ -617,6 +617,37 @@ class ForceLfD(TrajectoryLearner):
         df.attrs["log_prob"] = float(log_prob)
         return df
 
+    def generate_at(self, tau: np.ndarray, *, start: Mapping[str, float] | np.ndarray | None = None) -> pd.DataFrame:
+        """The trajectory at arbitrary normalised times without an observation sequence of its own (§3.5).
+
+        The HMM's observations are normalised times at key-point density: a sequence much denser than the
+        training key points (e.g. 100 uniform times for 20 key points) makes Viterbi dwell in states and is not
+        how the paper generates without a test trial.  This generates the paper's uniform "digital" sequence of
+        the mean simplified training length (:meth:`generate` with neither ``tau`` nor ``n_points``) and
+        interpolates every column at ``tau`` with a shape-preserving PCHIP (as the robot reference does,
+        :func:`forcelfd.trajectory.dense_trajectory`).  :func:`forcelfd.evaluation.cross_validate` uses it
+        under ``given="none"`` and ``"start"``.
+
+        Returns
+        -------
+        DataFrame
+            Columns ``t`` [s], ``tau`` and the learned features; ``attrs["log_prob"]`` of the digital path.
+        """
+        from scipy.interpolate import PchipInterpolator
+
+        from .learner import check_tau
+
+        tau = check_tau(tau, "generate_at")
+        gen = self.generate(start=start)
+        g = gen.groupby("tau", sort=True)[list(self.columns_)].mean()
+        x = g.index.to_numpy(dtype=float)
+        Y = g.to_numpy(dtype=float)
+        X = PchipInterpolator(x, Y, axis=0, extrapolate=False)(np.clip(tau, x[0], x[-1])) if x.size > 1 else \
+            np.repeat(Y, tau.size, axis=0)
+        out = self._frame(tau, X, self.train_duration_)
+        out.attrs["log_prob"] = gen.attrs.get("log_prob", float("nan"))
+        return out
+
     def start_distribution(self, start: np.ndarray) -> np.ndarray:
         """Start probabilities given a measured start state, shape (n_states,).
 
