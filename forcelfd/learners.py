@@ -102,3 +102,11 @@ register("gmr", _time_learner("GMRTrajectory"), "Gaussian mixture regression on 
 register("promp", _time_learner("ProMPTrajectory"), "probabilistic movement primitive, conditioned on the start")
 register("hmm-paper", _hmm("paper"), "the paper's discrete HMM: bin-centre decoding, MATLAB start convention")
 register("hmm", _hmm("hmm"), "forcelfd's discrete HMM: centroid decoding, estimated start, pseudo-emissions")
+register("dba", lambda cfg, **p: __import__("forcelfd.dba").dba.DBATrajectory(magnitudes=cfg.magnitudes, **p),
+         "DTW barycentre averaging at the mean aligned times; start: time-paired regression, residual blended")
+register("dmp", lambda cfg, **p: __import__("forcelfd.primitives").primitives.DMPTrajectory(
+    magnitudes=cfg.magnitudes, **p), "dynamic movement primitive (mean weights, mean goal), started at the start state")
+register("ghmm", lambda cfg, **p: __import__("forcelfd.gaussian_hmm").gaussian_hmm.GaussianHMMTrajectory(
+    magnitudes=cfg.magnitudes, **p), "left-to-right Gaussian HMM + GMR over time; start: per-state regression")
+register("hsmm", lambda cfg, **p: __import__("forcelfd.gaussian_hmm").gaussian_hmm.HSMMTrajectory(
+    magnitudes=cfg.magnitudes, **p), "left-to-right Gaussian HSMM (durations) + GMR; start: per-state regression")
