@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .errors import ForceLfDError
-from .paths import processed_dir, repo_root
+from .paths import processed_dir, quick_mode, repo_root
 
 __all__ = ["notebook_paths", "reproduce"]
 
@@ -143,4 +143,9 @@ def reproduce(
         if (src / name).is_file():
             shutil.copyfile(src / name, out_dir / name)
             summary = out_dir / "summary.md"
-    return {"notebooks": done, "summary": summary, "out": out_dir}
+    readme = []
+    if any(name.startswith("14_") for name, _ in done) and not quick_mode():
+        from .readme import update_from_records
+
+        readme = update_from_records(repo_root() / "README.md", processed_dir())
+    return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme}
