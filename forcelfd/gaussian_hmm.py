@@ -28,9 +28,13 @@ GMR conditions each state on ``[tau, s]``:
 (``start_ridge`` regularises the per-state start covariance, in units of the starts' across-demonstration
 variance, as the start regression of :class:`~forcelfd.baselines.MeanTrajectory`).  The activations still
 come from time (or durations) only.  Each state thus learns how its part of the movement moves with the
-start — a shift of the whole movement, or only of its beginning.  The small remainder between this
-conditional at ``tau = 0`` and the measured start is blended out (:func:`forcelfd.learner.blend_start`), so
-the output starts at the start.  ``"blend"``: :func:`~forcelfd.learner.blend_start` alone.
+start — a shift of the whole movement, or only of its beginning.  What remains between this conditional
+at ``tau = 0`` and the measured start (mostly GMR's boundary bias: state 1's linear trend in ``tau``, fitted
+over its whole segment, extrapolated to ``tau = 0``) belongs to state 1, so state 1's conditional mean is
+shifted by ``r / h_1(0)``, ``r`` the remainder: the output starts exactly at the start and the correction
+fades out with the first state's activation ``h_1(tau)``, instead of over the whole movement (a linear
+:func:`~forcelfd.learner.blend_start` of that boundary bias made the fit worse even in-sample on data/raw).
+``"blend"``: :func:`~forcelfd.learner.blend_start` alone.
 """
 
 from __future__ import annotations
@@ -41,7 +45,7 @@ import numpy as np
 
 from .baselines import _ALL, TimeLearner, check_float, check_int, single_thread
 from .errors import ForceLfDError
-from .learner import blend_start, check_tau
+from .learner import check_tau
 from .preprocess import PreprocessConfig
 
 __all__ = ["GaussianHMMTrajectory", "HSMMTrajectory", "fit_left_right_hmm", "hsmm_activations"]
@@ -355,19 +359,20 @@ class GaussianHMMTrajectory(TimeLearner):
         return np.einsum("nk,nkf->nf", h, cond)
 
     def _predict_given_start(self, tau: np.ndarray, z0: np.ndarray) -> np.ndarray:
-        """Per-state GMR on ``[tau, start]``, then the residual at ``tau = 0`` blended out (module docstring)."""
+        """Per-state GMR on ``[tau, start]``, the first state's mean shifted onto the start (module docstring)."""
         if self.start_conditioning == "blend":
             return super()._predict_given_start(tau, z0)
         ds = (z0 - self.start_mean_) / self.start_scale_
-
-        def cond(t: np.ndarray) -> np.ndarray:
-            h = self.responsibilities(t)
-            u = np.concatenate([np.broadcast_to(t[:, None, None], (t.size, self.n_states, 1)) - self.means_[:, 0:1],
-                                np.broadcast_to(ds - self.start_means_, (t.size, *self.start_means_.shape))], axis=2)
-            x = self.means_[None, :, 1:] + np.einsum("kfu,nku->nkf", self.joint_gain_, u)
-            return np.einsum("nk,nkf->nf", h, x)
-
-        return blend_start(tau, cond(tau), cond(np.zeros(1))[0], z0)
+        t = np.concatenate([np.zeros(1), tau])
+        h = self.responsibilities(t)  # (1 + n, K)
+        u = np.concatenate([np.broadcast_to(t[:, None, None], (t.size, self.n_states, 1)) - self.means_[:, 0:1],
+                            np.broadcast_to(ds - self.start_means_, (t.size, *self.start_means_.shape))], axis=2)
+        x = self.means_[None, :, 1:] + np.einsum("kfu,nku->nkf", self.joint_gain_, u)  # (1 + n, K, F)
+        X = np.einsum("nk,nkf->nf", h, x)
+        # shift state 1's conditional mean by r / h_1(0): the output at tau = 0 is the start, and the shift
+        # fades with the first state's activation
+        shift = (z0 - X[0]) / max(h[0, 0], 1e-12)
+        return X[1:] + h[1:, :1] * shift[None, :]
 
 
 class HSMMTrajectory(GaussianHMMTrajectory):
