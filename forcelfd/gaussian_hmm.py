@@ -65,19 +65,27 @@ def _log_gaussians(X: np.ndarray, means: np.ndarray, covs: np.ndarray) -> np.nda
     return -0.5 * (np.einsum("nkd,nkd->nk", sol, sol) + logdet[None, :] + D * _LOG2PI)
 
 
-def _weighted_moments(X: np.ndarray, w: np.ndarray, reg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per-state weight sums (K,), means (K, D) and covariances (K, D, D) + ``reg`` I of X (N, D), weights (N, K)."""
+def _weighted_moments(X: np.ndarray, w: np.ndarray, reg: float,
+                      outer: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-state weight sums (K,), means (K, D) and covariances (K, D, D) + ``reg`` I of X (N, D), weights (N, K).
+
+    ``outer``: ``(centre, XX)`` from :func:`_outer_products` of the same X, to reuse across EM iterations.
+    """
     N, D = X.shape
-    K = w.shape[1]
+    centre, XX = outer if outer is not None else _outer_products(X)
     nk = w.sum(axis=0)
     nk_safe = np.maximum(nk, 1e-12)
-    centre = X.mean(axis=0)  # second moments about the overall mean (less cancellation), one matrix product
-    Xc = X - centre
-    mc = (w.T @ Xc) / nk_safe[:, None]
-    second = ((w[:, :, None] * Xc[:, None, :]).reshape(N, K * D).T @ Xc).reshape(K, D, D) / nk_safe[:, None, None]
-    covs = second - mc[:, :, None] * mc[:, None, :]
+    mc = (w.T @ (X - centre)) / nk_safe[:, None]
+    covs = (w.T @ XX).reshape(-1, D, D) / nk_safe[:, None, None] - mc[:, :, None] * mc[:, None, :]
     covs = 0.5 * (covs + covs.transpose(0, 2, 1)) + reg * np.eye(D)
     return nk, mc + centre, covs
+
+
+def _outer_products(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mean of X (N, D) and the outer products of its centred rows, (N, D * D) (less cancellation)."""
+    centre = X.mean(axis=0)
+    Xc = X - centre
+    return centre, (Xc[:, :, None] * Xc[:, None, :]).reshape(X.shape[0], -1)
 
 
 #: Floor of an emission density relative to the sample's most likely state (log): keeps the scaled forward
@@ -167,7 +175,8 @@ def fit_left_right_hmm(sequences: Sequence[np.ndarray], n_states: int, max_iter:
     seg = np.minimum((X[:, 0] * K).astype(int), K - 1)
     w = np.zeros((N, K))
     w[np.arange(N), seg] = 1.0
-    nk, means, covs = _weighted_moments(X, w, reg_covar)
+    outer = _outer_products(X)
+    nk, means, covs = _weighted_moments(X, w, reg_covar, outer)
     if np.any(nk < 1):
         raise ForceLfDError(f"n_states={K}: some of the {K} equal segments of normalised time hold no training "
                             "sample (use fewer states or more samples)")
@@ -193,7 +202,7 @@ def fit_left_right_hmm(sequences: Sequence[np.ndarray], n_states: int, max_iter:
         a_next = np.zeros(K)
         a_next[:-1] = np.clip(np.where(inner, xi, 0.0).sum(axis=(0, 1)) / np.maximum(occ[:-1], 1e-300),
                               0.0, 1.0 - 1e-12)
-        _, means, covs = _weighted_moments(X, gamma, reg_covar)
+        _, means, covs = _weighted_moments(X, gamma, reg_covar, outer)
         n_iter += 1
     converged = n_iter > 0 and history[-1] - history[-2] < tol
     return {"means": means, "covariances": covs, "self_prob": 1.0 - a_next, "posteriors": gamma,
