@@ -48,7 +48,7 @@ def test_make_method():
     assert g.magnitudes == ("position", "velocity")
     assert isinstance(make_method("promp"), ProMPTrajectory)
     with pytest.raises(ForceLfDError, match="unknown method"):
-        make_method("dmp")
+        make_method("lstm")
     with pytest.raises(ForceLfDError, match="promp"):
         make_method("promp", cfg, n_components=3)
 
