@@ -786,6 +786,9 @@ class ForceLfD(TrajectoryLearner):
                 f"{path}: the model header lacks key(s) {', '.join(missing)} (written by an incompatible forcelfd "
                 "build; retrain the model)"
             )
+        from .model_io import validate_saved_model  # shapes, dtypes, ranges and consistency, named with the file
+
+        validate_saved_model(header, arrays, path)
         try:
             return cls._from_saved(header, arrays, path)
         except ForceLfDError as exc:
