@@ -84,7 +84,19 @@ def test_output_into_the_dataset_folder_is_refused(case, data, capsys):
     assert sorted(p.name for p in data.iterdir()) == ["metadata.json", "trial1.csv", "trial2.csv"]
 
 
-def test_embedded_dataset_is_protected_when_read_by_default(capsys):
+@pytest.fixture()
+def commands_must_not_run(monkeypatch):
+    """Replace the subcommands by stubs, so that a regression of the check cannot write into the repository."""
+    import forcelfd.cli as cli
+
+    def ran(args):
+        raise AssertionError(f"the command ran with --out {args.out}")
+
+    for name in ("cmd_train", "cmd_evaluate", "cmd_experiments", "cmd_reproduce", "cmd_sweep", "cmd_simulate"):
+        monkeypatch.setattr(cli, name, ran)
+
+
+def test_embedded_dataset_is_protected_when_read_by_default(capsys, commands_must_not_run):
     """``experiments`` without DATA_DIR reads data/raw: an --out there is refused and data/raw is untouched."""
     before = _digest(RAW)
     _refused(capsys, ["experiments", "--out", str(RAW)], str(RAW), "dataset folder")
@@ -123,7 +135,7 @@ def test_links_to_inputs_are_resolved(tmp_path, data, capsys):
         "metadata.json", "trial1.csv", "trial2.csv"]
 
 
-def test_folder_outputs_that_hold_or_are_inputs(tmp_path, capsys):
+def test_folder_outputs_that_hold_or_are_inputs(tmp_path, capsys, commands_must_not_run):
     nb = tmp_path / "nbs" / "sweep_me.ipynb"
     nb.parent.mkdir()
     nb.write_text("{}")
@@ -221,28 +233,45 @@ def test_fifo_is_written_through(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]
 
 
-def test_null_device_is_written_through(tmp_path):
-    """A character device node is never replaced: a private copy of /dev/null when we may create one."""
-    node = tmp_path / "null"
+def _private_node(folder: Path, name: str, major: int, minor: int) -> Path:
+    """A character device node in ``folder`` (never the system's: a test of a regressed atomic_write running as
+    root would replace it), or skip when this process may not create one."""
+    node = folder / name
     try:
-        os.mknod(node, stat.S_IFCHR | 0o666, os.stat(os.devnull).st_rdev)
-    except (PermissionError, OSError):
-        node = Path(os.devnull)
+        os.mknod(node, stat.S_IFCHR | 0o666, os.makedev(major, minor))
+        with open(node, "wb"):  # a file system mounted nodev refuses to open device nodes
+            pass
+    except OSError as exc:
+        pytest.skip(f"cannot create a device node here ({exc})")
+    return node
+
+
+def test_null_device_is_written_through(tmp_path):
+    """A character device node (a private copy of /dev/null, 1:3) is written through, never replaced."""
+    node = _private_node(tmp_path, "null", 1, 3)
     with atomic_write(node) as fh:
         fh.write("discarded")
-    assert stat.S_ISCHR(os.lstat(node).st_mode)
-    assert os.stat(node).st_rdev == os.stat(os.devnull).st_rdev
-    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+    assert stat.S_ISCHR(os.lstat(node).st_mode) and os.stat(node).st_rdev == os.makedev(1, 3)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["null"]
 
 
-def test_dev_stdout_appends_to_a_redirected_file(tmp_path):
-    log = tmp_path / "log.txt"
-    script = ("import sys\nprint('printed first', flush=True)\nfrom forcelfd._atomic import atomic_write\n"
-              "with atomic_write('/dev/stdout') as fh:\n    fh.write('the csv\\n')\n")
-    with log.open("w") as fh:
-        subprocess.run([sys.executable, "-c", script], stdout=fh, check=True, timeout=120)
-    assert log.read_text() == "printed first\nthe csv\n"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.txt"]
+def test_standard_streams_are_written_through_the_descriptor(tmp_path):
+    """``/dev/fd/1`` and ``/proc/self/fd/1`` append to a redirected stdout; ``/dev/stdout`` takes the same path.
+
+    (``/dev/stdout`` itself is only classified here: writing it from a test with a regressed atomic_write, as
+    root, would replace the system's symlink with a regular file.)
+    """
+    from forcelfd._atomic import output_target
+
+    assert output_target("/dev/stdout")[1] == output_target("/dev/stderr")[1] == "descriptor"
+    for path in ("/dev/fd/1", "/proc/self/fd/1"):
+        log = tmp_path / "log.txt"
+        script = ("import sys\nprint('printed first', flush=True)\nfrom forcelfd._atomic import atomic_write\n"
+                  f"with atomic_write({path!r}) as fh:\n    fh.write('the csv\\n')\n")
+        with log.open("w") as fh:
+            subprocess.run([sys.executable, "-c", script], stdout=fh, check=True, timeout=120)
+        assert log.read_text() == "printed first\nthe csv\n", path
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["log.txt"]
 
 
 def test_refused_targets(tmp_path):
@@ -252,8 +281,7 @@ def test_refused_targets(tmp_path):
     sock.bind(str(sock_path))
     try:
         for path, words in [("", "empty"), (str(tmp_path / "new") + os.sep, "ends with a path separator"),
-                            (tmp_path / "folder", "is a folder"), (sock_path, "is a socket"),
-                            ("/dev/zero", "is a character device")]:
+                            (tmp_path / "folder", "is a folder"), (sock_path, "is a socket")]:
             with pytest.raises(ForceLfDError, match=words):
                 with atomic_write(path) as fh:
                     fh.write("x")
@@ -261,6 +289,14 @@ def test_refused_targets(tmp_path):
         sock.close()
     assert stat.S_ISSOCK(os.lstat(sock_path).st_mode)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["folder", "sock"]
+
+
+def test_other_character_devices_are_refused(tmp_path):
+    zero = _private_node(tmp_path, "zero", 1, 5)  # a private /dev/zero
+    with pytest.raises(ForceLfDError, match="is a character device"):
+        with atomic_write(zero) as fh:
+            fh.write("x")
+    assert stat.S_ISCHR(os.lstat(zero).st_mode) and sorted(p.name for p in tmp_path.iterdir()) == ["zero"]
 
 
 def test_model_save_to_a_folder_is_a_forcelfd_error(tmp_path):
@@ -305,21 +341,19 @@ def test_killed_write_leaves_no_temporary_file(tmp_path, sig):
     assert out.read_bytes() == b"previous"
 
 
-def test_own_sigterm_handler_is_left_alone_and_restored():
+def test_own_sigterm_handler_is_left_alone_and_restored(tmp_path):
     def mine(signum, frame):  # pragma: no cover - never called
         pass
 
     old = signal.signal(signal.SIGTERM, mine)
     try:
-        with atomic_write(os.devnull) as fh:
+        with atomic_write(tmp_path / "a") as fh:
             fh.write("x")
-        assert signal.getsignal(signal.SIGTERM) is mine
+            assert signal.getsignal(signal.SIGTERM) is mine
     finally:
         signal.signal(signal.SIGTERM, old)
     before = signal.getsignal(signal.SIGTERM)
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as d:
-        with atomic_write(Path(d) / "f") as fh:
-            fh.write("x")
+    with atomic_write(tmp_path / "b") as fh:
+        fh.write("x")
+        assert signal.getsignal(signal.SIGTERM) is not before  # ours, while the temporary file exists
     assert signal.getsignal(signal.SIGTERM) == before
