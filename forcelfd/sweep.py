@@ -77,6 +77,10 @@ STATUS_FILE = "status.json"
 DASK_CONNECT_TIMEOUT = "10s"
 SUMMARY_FILE = "summary.csv"
 _MAX_NAME = 180
+#: Most combinations a grid may have (counted before any is built: 1000 x 1000 x 1000 values once took 5.7 GB
+#: before failing).  Every combination is a notebook run or a full evaluation, seconds to minutes each, so this
+#: is far beyond a useful sweep; split a larger one, or use :func:`one_at_a_time` (its runs add, not multiply).
+MAX_GRID_RUNS = 10_000
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -84,7 +88,8 @@ _MAX_NAME = 180
 # ----------------------------------------------------------------------------------------------------------
 
 
-def _check_grid(grid: Mapping[str, Sequence]) -> dict[str, list]:
+def _check_grid(grid: Mapping[str, Sequence], cartesian: bool = True) -> dict[str, list]:
+    """The grid as ``{name: list of values}``; with ``cartesian``, refuse more than MAX_GRID_RUNS combinations."""
     if not isinstance(grid, Mapping):
         raise ForceLfDError(f"a grid must map parameter names to lists of values, got {type(grid).__name__}")
     out = {}
@@ -95,7 +100,15 @@ def _check_grid(grid: Mapping[str, Sequence]) -> dict[str, list]:
             raise ForceLfDError(f"grid: {k} must be a list of values, got {v!r}")
         if len(v) == 0:
             raise ForceLfDError(f"grid: {k} has no values")
+        if cartesian and len(v) > MAX_GRID_RUNS:
+            raise ForceLfDError(f"grid: {k} has {len(v):,} values; a grid may have at most {MAX_GRID_RUNS:,} "
+                                "combinations")
         out[k] = list(v)
+    n_runs = math.prod(len(v) for v in out.values())
+    if cartesian and n_runs > MAX_GRID_RUNS:
+        sizes = " x ".join(f"{len(v):,}" for v in out.values())
+        raise ForceLfDError(f"grid: {sizes} = {n_runs:,} combinations; at most {MAX_GRID_RUNS:,} are allowed "
+                            "(split the sweep, or vary one parameter at a time)")
     return out
 
 
@@ -911,7 +924,7 @@ def one_at_a_time(
         ``config_id`` (shared by coinciding configurations).  Summarise with :func:`oat_summary`.
     """
     base = base or PipelineConfig()
-    grids = _check_grid(parameters)
+    grids = _check_grid(parameters, cartesian=False)
     items: list[tuple[str, object, PipelineConfig]] = [("base", None, base)]
     for key, values in grids.items():
         items += [(key, combo[key], cfg) for combo, cfg in expand_grid({key: values}, base)]
