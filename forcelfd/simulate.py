@@ -1048,10 +1048,18 @@ def _rounded(d: Mapping) -> dict:
     return out
 
 
+#: Most demonstrators and trials per demonstrator of a simulated dataset (100,000 trials: minutes, not the days
+#: that 10 million users took; the paper has 10 x 3).
+MAX_USERS = 1000
+MAX_TRIALS = 100
+
+
 def _check_counts(seed: int, n_users: int, n_trials: int) -> None:
-    for name, v, lo in (("seed", seed, 0), ("n_users", n_users, 1), ("n_trials", n_trials, 1)):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo:
-            raise ForceLfDError(f"simulate: {name} must be an integer >= {lo}, got {v!r}")
+    for name, v, lo, hi in (("seed", seed, 0, None), ("n_users", n_users, 1, MAX_USERS),
+                            ("n_trials", n_trials, 1, MAX_TRIALS)):
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo or (hi is not None and v > hi):
+            bound = f"from {lo} to {hi:,}" if hi is not None else f">= {lo}"
+            raise ForceLfDError(f"simulate: {name} must be an integer {bound}, got {v!r}")
 
 
 def simulate_dataset(
