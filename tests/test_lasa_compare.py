@@ -113,7 +113,7 @@ def test_compare_datasets(lasa_small):
     with pytest.raises(ForceLfDError, match="non-empty mapping"):
         compare_datasets({}, ("mean",), "loo", LASA_CFG)
     with pytest.raises(ForceLfDError, match="unknown method"):
-        compare_datasets(lasa_small, ("mean", "dmp"), "loo", LASA_CFG)
+        compare_datasets(lasa_small, ("mean", "lstm"), "loo", LASA_CFG)
 
 
 def test_plot_helpers(lasa_small):
