@@ -771,7 +771,7 @@ def test_generate_bad_requests_fail_clearly(tiny_model, kwargs, match):
 def test_cli_generate_n_points_below_two(tmp_path, tiny_model):
     model = tiny_model.save(tmp_path / "m.npz")
     msg = _error_line(_run_cli("generate", str(model), "--out", str(tmp_path / "t.csv"), "--n-points", "1"))
-    assert "--n-points must be at least 2, got 1" in msg
+    assert "--n-points must be an integer from 2 to 100,000, got 1" in msg
     assert not (tmp_path / "t.csv").exists()
 
 
