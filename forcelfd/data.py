@@ -15,7 +15,13 @@ column    unit    meaning
 ========  ======  ==========================================================
 
 Position is required (at least ``x`` and ``y``); the other magnitudes are optional but a magnitude must be
-complete (all of its axes present for the position axes given).  ``metadata.json``::
+complete (all of its axes present for the position axes given).
+
+Cells are numbers in ASCII decimal notation: an optional sign, digits with an optional decimal point, and an
+optional exponent (``12``, ``-0.5``, ``.25``, ``3.``, ``1.5e-3``, ``2E+4``), optionally surrounded by spaces or
+tabs.  Nothing else is read as a number: no digit-group separators (``1_000``, ``1,000``), decimal commas,
+non-ASCII digits (Arabic-Indic, full-width) or hexadecimal, and NaN, inf and values beyond the range of a
+double are refused.  Files are UTF-8 (a byte-order mark is allowed).  ``metadata.json``::
 
     {
       "format": "forcelfd-dataset", "format_version": 1,
@@ -34,10 +40,13 @@ A rigid transform maps a point ``p`` of the source frame to ``R @ p + translatio
 
 from __future__ import annotations
 
+import codecs
 import csv
 import json
 import math
 import os
+import re
+import stat
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,6 +106,69 @@ def _brief(v: object, limit: int = 40) -> str:
     """``repr(v)``, shortened for messages when it is long (e.g. a 400-digit integer)."""
     text = repr(v)
     return text if len(text) <= limit else f"{text[: limit // 2]}... ({len(text)} characters)"
+
+
+#: The documented cell syntax (module docstring); ``[0-9]``, not ``\d``, which matches any script's digits.
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NAN_INF = frozenset({"nan", "inf", "infinity"})
+#: Bytes read at a time when a trial file is checked and decoded.
+_CHUNK_BYTES = 1 << 20
+#: Most items a message lists (a header of 40,000 unknown columns is summarised, not copied).
+_MAX_LISTED = 10
+
+
+def _listing(items: Sequence[str], limit: int = _MAX_LISTED) -> str:
+    """``a, b, c``; ``a, b, ... and 39,990 more`` when there are more than ``limit``."""
+    shown = ", ".join(_brief(x, 60) if len(x) > 60 else x for x in items[:limit])
+    return shown if len(items) <= limit else f"{shown}, ... and {len(items) - limit:,} more"
+
+
+def _not_a_regular_file(path: Path) -> str | None:
+    """None for a regular file (or a link to one); else what ``path`` is, for messages ("missing", "a folder")."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return "missing (broken symbolic link)" if os.path.islink(path) else "missing"
+    except OSError as exc:
+        return f"unreadable ({exc.strerror or exc})"
+    if stat.S_ISREG(mode):
+        return None
+    kind = ("a folder" if stat.S_ISDIR(mode) else "a FIFO (named pipe)" if stat.S_ISFIFO(mode)
+            else "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode)
+            else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+    return f"{kind} (a symbolic link to {os.path.realpath(path)})" if os.path.islink(path) else kind
+
+
+def _check_path_argument(value: object, what: str) -> Path:
+    if isinstance(value, bytes) or not isinstance(value, str | os.PathLike):
+        raise ForceLfDError(f"{what} must be a path (str or os.PathLike), got {_brief(value)}")
+    return Path(value)
+
+
+def _read_text(path: Path) -> str:
+    """The file as text.  It is first checked in chunks of :data:`_CHUNK_BYTES`, in constant memory: a binary
+    file (a NUL byte) or one that is not UTF-8 is refused at the first bad byte, without reading it whole."""
+    decoder = codecs.getincrementaldecoder("utf-8")()
+    offset = 0
+    with path.open("rb") as fh:
+        while True:
+            chunk = fh.read(_CHUNK_BYTES)
+            if b"\x00" in chunk:
+                raise ForceLfDError(f"{path}: not a text CSV file (contains NUL bytes, the first at byte "
+                                    f"{offset + chunk.index(0)})")
+            pending = len(decoder.getstate()[0])
+            try:
+                decoder.decode(chunk, final=not chunk)
+            except UnicodeDecodeError as exc:
+                raise ForceLfDError(f"{path}: not UTF-8 text (byte {offset - pending + exc.start})") from None
+            if not chunk:
+                break
+            offset += len(chunk)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:  # changed since the check
+        raise ForceLfDError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    return text[1:] if text.startswith("\ufeff") else text  # a byte-order mark, as Windows programs write
 
 
 def magnitude_of(column: str) -> str:
@@ -443,38 +515,35 @@ def read_trial_csv(path: str | os.PathLike[str], min_samples: int = 3) -> Demons
         not strictly increase, a double quote that is never closed on its line, or fewer than ``min_samples``
         rows.
     """
-    path = Path(path)
-    if not path.is_file():
+    path = _check_path_argument(path, "read_trial_csv: path")
+    kind = _not_a_regular_file(path)
+    if kind == "missing":
         raise ForceLfDError(f"{path}: no such file")
-    raw = path.read_bytes()
-    if not raw.strip():
-        raise ForceLfDError(f"{path}: the file is empty (expected a header row and samples)")
-    if b"\x00" in raw:
-        raise ForceLfDError(f"{path}: not a text CSV file (contains NUL bytes)")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ForceLfDError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    if not text.strip():  # e.g. only a byte-order mark, as some spreadsheet programs write for an empty sheet
+    if kind is not None:
+        raise ForceLfDError(f"{path}: is {kind}, not a trial CSV file (expected a regular file)")
+    text = _read_text(path)
+    if not text.strip():  # also only a byte-order mark, as some spreadsheet programs write for an empty sheet
         raise ForceLfDError(f"{path}: the file is empty (expected a header row and samples)")
     lines = text.splitlines()
     _check_quotes(path, lines[:1], first_line=1)
     header = next(csv.reader([lines[0]]), [])
     header = [h.strip() for h in header]
     if len(header) == 1 and any(sep in header[0] for sep in ";\t|"):
-        raise ForceLfDError(f"{path}: line 1: the header {lines[0]!r} is not comma-separated (expected t,x,y,z,...)")
+        raise ForceLfDError(f"{path}: line 1: the header {_brief(lines[0], 120)} is not comma-separated "
+                            "(expected t,x,y,z,...)")
     if "" in header:  # e.g. a trailing comma, as some loggers and spreadsheet exports write
         k = header.index("")
         raise ForceLfDError(f"{path}: line 1: field {k + 1} of the header is empty"
                             f"{' (a trailing comma?)' if k == len(header) - 1 else ''}; expected column names "
                             f"t and some of {', '.join(_COLUMN_ORDER[1:])}")
-    dup = sorted({h for h in header if header.count(h) > 1})
+    seen: set[str] = set()
+    dup = sorted({h for h in header if h in seen or seen.add(h)})  # linear: one pass over the header
     if dup:
-        raise ForceLfDError(f"{path}: line 1: duplicated column(s) {', '.join(dup)}")
+        raise ForceLfDError(f"{path}: line 1: duplicated column(s) {_listing(dup)}")
     unknown = [h for h in header if h not in _KNOWN_COLUMNS]
     if unknown:
         raise ForceLfDError(
-            f"{path}: line 1: unknown column(s) {', '.join(map(repr, unknown))}; "
+            f"{path}: line 1: unknown column(s) {_listing([repr(h) for h in unknown])}; "
             f"expected t and some of {', '.join(_COLUMN_ORDER[1:])}"
         )
     if "t" not in header:
@@ -511,15 +580,19 @@ def read_trial_csv(path: str | os.PathLike[str], min_samples: int = 3) -> Demons
         if len(row) != n_cols:
             raise ForceLfDError(f"{path}: line {line_no}: has {len(row)} fields, the header has {n_cols}")
         for j, cell in enumerate(row):
-            try:
-                val = float(cell)
-            except ValueError:
+            s = cell.strip(" \t")
+            if _NUMBER.fullmatch(s) is None:  # not float(): it also reads 1_000, Arabic-Indic and full-width digits
+                if s.lstrip("+-").lower() in _NAN_INF:
+                    raise ForceLfDError(f"{path}: line {line_no}, column {header[j]}: value is {s} "
+                                        "(NaN and inf are not allowed; fill or drop the sample)")
                 raise ForceLfDError(
-                    f"{path}: line {line_no}, column {header[j]}: {cell.strip()!r} is not a number"
-                ) from None
+                    f"{path}: line {line_no}, column {header[j]}: {_brief(cell.strip(), 60)} is not a number "
+                    "(expected ASCII decimal notation, e.g. -12.5 or 3e-4)"
+                )
+            val = float(s)
             if not math.isfinite(val):
-                raise ForceLfDError(f"{path}: line {line_no}, column {header[j]}: value is {cell.strip()} "
-                                    "(NaN and inf are not allowed; fill or drop the sample)")
+                raise ForceLfDError(f"{path}: line {line_no}, column {header[j]}: {_brief(s, 60)} is beyond the "
+                                    "range of a double (about 1.8e308)")
             data[i, j] = val
     line_numbers = np.flatnonzero(keep) + 2
     data = data[keep]
@@ -619,20 +692,33 @@ def load_demonstrations(
         not listed, a trial is invalid (unless ``skip_bad``), or the sampling rate disagrees with the
         timestamps.
     """
-    folder = Path(folder)
+    folder = _check_path_argument(folder, "load_demonstrations: folder")
     if not folder.is_dir():
-        raise ForceLfDError(f"{folder}: no such dataset folder")
+        raise ForceLfDError(f"{folder}: no such dataset folder" if not folder.exists() else
+                            f"{folder}: is not a folder (expected a dataset folder of trial CSV files and "
+                            "metadata.json)")
     md = load_metadata(folder)
-    csvs = sorted(p.name for p in folder.glob("*.csv"))
+    csvs = sorted(p.name for p in folder.glob("*.csv") if _not_a_regular_file(p) is None)  # not a folder x.csv
     if md.trials:
         listed = [str(tr["file"]) for tr in md.trials]
-        for name in listed:
-            if not (folder / name).is_file():
-                raise ForceLfDError(f"{folder / 'metadata.json'}: lists {name!r}, which is not in {folder}")
-        extra = sorted(set(csvs) - set(listed))
+        where = folder / "metadata.json"
+        first: dict[str, int] = {}
+        for i, name in enumerate(listed):
+            kind = _not_a_regular_file(folder / name)
+            if kind == "missing":
+                raise ForceLfDError(f"{where}: lists {name!r}, which is not in {folder}")
+            if kind is not None:
+                raise ForceLfDError(f"{where}: lists {name!r}, which is {kind}, not a trial CSV file")
+            real = os.path.realpath(folder / name)
+            if real in first:  # "trial1.csv" and "./trial1.csv" (or a link to it): the same trial twice
+                j = first[real]
+                raise ForceLfDError(f"{where}: trials[{i}] {name!r} is the same file as trials[{j}] "
+                                    f"{listed[j]!r}; list each trial once")
+            first[real] = i
+        extra = [n for n in csvs if os.path.realpath(folder / n) not in first]
         if extra:
             raise ForceLfDError(
-                f"{folder / 'metadata.json'}: does not list {', '.join(extra)} found in the folder "
+                f"{where}: does not list {_listing(extra)} found in the folder "
                 "(add them to 'trials' or move them out)"
             )
         entries = list(md.trials)
