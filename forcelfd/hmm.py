@@ -42,6 +42,10 @@ import scipy.sparse as sp
 from .errors import ForceLfDError
 
 __all__ = [
+    "MAX_DENSE_ELEMENTS",
+    "MAX_PSEUDO_COUNT",
+    "MAX_STATES",
+    "MAX_SYMBOLS",
     "SPARSE_THRESHOLD",
     "PseudoCountMatrix",
     "estimate",
@@ -53,6 +57,19 @@ __all__ = [
 #: ``forcelfd bench`` models (1,000 steps): the sparse Viterbi is as fast as the dense one at 1,000 states and
 #: 2-3x faster from 1,500 on (0.09 s vs 0.29 s at 2,000), while the dense one is faster below.
 SPARSE_THRESHOLD = 1000
+
+#: Sanity limits of :func:`estimate`, far above any useful model, that turn a typo (``n_states=10**12``) into a
+#: clear error instead of a MemoryError or OverflowError: states and symbols (vectors of ``n_states`` floats are
+#: allocated even for sparse matrices), the pseudo-counts (beyond it ``p * n`` loses the counts, and near 1e308
+#: it overflows so that every row becomes 0), and the float64 elements of dense matrices (1 GiB) or of the uniform
+#: emission rows that sparse mode stores for never-visited states.
+MAX_STATES = 10_000_000
+MAX_SYMBOLS = 10_000_000
+MAX_PSEUDO_COUNT = 1e6
+MAX_DENSE_ELEMENTS = 1 << 27
+
+#: A probability row may differ from a sum of 1 by this much (rounding), in :func:`viterbi`'s input checks.
+_ROW_SUM_TOLERANCE = 1e-6
 
 #: Largest temporary (number of float64 elements) the dense Viterbi step builds at once.
 _DENSE_BLOCK_ELEMENTS = 1 << 22
@@ -91,8 +108,8 @@ class PseudoCountMatrix:
     """
 
     def __init__(self, counts: Any, pseudo: float) -> None:
-        pseudo = float(pseudo)
-        if not np.isfinite(pseudo) or pseudo <= 0:
+        pseudo = _check_pseudo(pseudo, "PseudoCountMatrix: pseudo-count")
+        if pseudo <= 0:
             raise ForceLfDError(f"PseudoCountMatrix: pseudo-count must be finite and > 0, got {pseudo!r}")
         csr = sp.csr_array(counts, dtype=np.float64, copy=True)
         if csr.ndim != 2:
@@ -204,19 +221,27 @@ def _check_range(arr: np.ndarray, n: int, what: str, name: str) -> None:
         raise ForceLfDError(f"{what}: step {k} has {name} {int(arr[k])}, expected 0 <= {name} < {n}")
 
 
-def _check_count(value: Any, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or int(value) < 1:
-        raise ForceLfDError(f"{name} must be a positive integer, got {value!r}")
+def _check_count(value: Any, name: str, high: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= int(value) <= high:
+        raise ForceLfDError(f"{name} must be an integer from 1 to {high:,}, got {_short(value)}")
     return int(value)
 
 
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:25]}... ({len(text)} characters)"
+
+
 def _check_pseudo(value: Any, name: str) -> float:
+    """A real number (not a string or bool) from 0 to MAX_PSEUDO_COUNT."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise ForceLfDError(f"{name} must be a number from 0 to {MAX_PSEUDO_COUNT:g}, got {_short(value)}")
     try:
         p = float(value)
-    except (TypeError, ValueError):
-        raise ForceLfDError(f"{name} must be a finite number >= 0, got {value!r}") from None
-    if not np.isfinite(p) or p < 0:
-        raise ForceLfDError(f"{name} must be a finite number >= 0, got {value!r}")
+    except OverflowError:
+        p = float("inf")
+    if not np.isfinite(p) or not 0 <= p <= MAX_PSEUDO_COUNT:
+        raise ForceLfDError(f"{name} must be a number from 0 to {MAX_PSEUDO_COUNT:g}, got {_short(value)}")
     return p
 
 
@@ -279,9 +304,12 @@ def estimate(
         The matching observation-symbol sequences, values in ``0 .. n_symbols-1``; ``observations[d]`` must
         have the length of ``states[d]``.  Demonstrations must not be empty.
     n_states, n_symbols : int
-        ``m`` and ``n``, the sizes of the state and symbol alphabets.
+        ``m`` and ``n``, the sizes of the state and symbol alphabets, ``1 .. MAX_STATES`` and
+        ``1 .. MAX_SYMBOLS`` (10 000 000 each).  Dense matrices may hold at most ``MAX_DENSE_ELEMENTS``
+        (2**27) floats, ``m * (m + n)``.
     pseudo_transitions : float, default 0
-        ``p >= 0`` added to every one of the ``m * m`` transition counts before each row is normalised:
+        ``0 <= p <= MAX_PSEUDO_COUNT`` (1e6; a number, not a string) added to every one of the ``m * m``
+        transition counts before each row is normalised:
         ``transmat[i] = (C[i] + p) / (sum(C[i]) + p * m)``.  The paper's MATLAB code uses ``p = 1 / m``.
     pseudo_emissions : float, default 0
         ``q >= 0`` added likewise to every one of the ``m * n`` emission counts.
@@ -313,14 +341,19 @@ def estimate(
     * a state that never emits (never visited) gets a uniform emission row ``1 / n_symbols``.  In sparse
       mode each such row stores ``n_symbols`` entries.
     """
-    m = _check_count(n_states, "n_states")
-    n = _check_count(n_symbols, "n_symbols")
+    m = _check_count(n_states, "n_states", MAX_STATES)
+    n = _check_count(n_symbols, "n_symbols", MAX_SYMBOLS)
     p = _check_pseudo(pseudo_transitions, "pseudo_transitions")
     q = _check_pseudo(pseudo_emissions, "pseudo_emissions")
-    if start not in _START_MODES:
-        raise ForceLfDError(f"start must be one of {', '.join(map(repr, _START_MODES))}, got {start!r}")
+    if not isinstance(start, str) or start not in _START_MODES:
+        raise ForceLfDError(f"start must be one of {', '.join(map(repr, _START_MODES))}, got {_short(start)}")
+    if sparse is not None and not isinstance(sparse, bool):
+        raise ForceLfDError(f"sparse must be True, False or None, got {_short(sparse)}")
     if sparse is None:
         sparse = m > SPARSE_THRESHOLD
+    if not sparse and m * (m + n) > MAX_DENSE_ELEMENTS:
+        raise ForceLfDError(f"dense matrices of {m:,} states x ({m:,} states + {n:,} symbols) would hold "
+                            f"{m * (m + n):,} floats; at most {MAX_DENSE_ELEMENTS:,} are allowed (use sparse=True)")
     states = list(states)
     observations = list(observations)
     if len(states) != len(observations):
@@ -347,6 +380,12 @@ def estimate(
 
     all_s = np.concatenate(s_list)
     all_o = np.concatenate(o_list)
+    if sparse and q == 0:  # a never-visited state gets a uniform emission row: n stored entries each
+        unvisited = m - np.unique(all_s).size
+        if unvisited * n > MAX_DENSE_ELEMENTS:
+            raise ForceLfDError(f"{unvisited:,} of the {m:,} states never occur in the sequences, and each would "
+                                f"store a uniform emission row of {n:,} symbols ({unvisited * n:,} floats; at most "
+                                f"{MAX_DENSE_ELEMENTS:,}); pass n_states = the number of states used")
     lengths = np.array([len(s) for s in s_list], dtype=np.int64)
     ends = np.cumsum(lengths)
     is_last = np.zeros(all_s.size, dtype=bool)
@@ -555,19 +594,41 @@ class _Emissions:
         return self.all_states, logb
 
 
+def _real_array(value: Any, name: str, what: str) -> np.ndarray:
+    """``value`` as float64, refusing complex, string, object and bool arrays (no silent ``ComplexWarning``)."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ForceLfDError(f"{name} must be a numeric {what}") from None
+    if arr.dtype.kind not in "iuf":
+        raise ForceLfDError(f"{name} must be a real numeric {what}, got dtype {arr.dtype}")
+    return arr.astype(np.float64, copy=False)
+
+
+def _check_rows(matrix: Any, name: str) -> None:
+    """Each row of a probability matrix sums to 1 (or to 0: a state with no way out / that emits nothing)."""
+    if isinstance(matrix, PseudoCountMatrix):
+        return  # rows sum to 1 by construction
+    sums = np.asarray(matrix.sum(axis=1), dtype=np.float64).ravel()
+    bad = np.flatnonzero((np.abs(sums - 1.0) > _ROW_SUM_TOLERANCE) & (sums != 0.0))
+    if bad.size:
+        i = int(bad[0])
+        raise ForceLfDError(f"{name} row {i} sums to {sums[i]:.6g}; expected every row to sum to 1 (a probability "
+                            "distribution), or to be all zero (a state with no way out)")
+
+
 def _as_matrix(matrix: Any, name: str) -> Any:
     if isinstance(matrix, PseudoCountMatrix):
         return matrix
     if sp.issparse(matrix):
         if matrix.ndim != 2:
             raise ForceLfDError(f"{name} must be 2-D, got shape {matrix.shape}")
+        if matrix.dtype.kind not in "iuf":
+            raise ForceLfDError(f"{name} must be a real numeric matrix, got dtype {matrix.dtype}")
         if matrix.nnz and (not np.all(np.isfinite(matrix.data)) or matrix.data.min() < 0):
             raise ForceLfDError(f"{name} must be finite and non-negative")
         return matrix
-    try:
-        arr = np.asarray(matrix, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ForceLfDError(f"{name} must be a numeric matrix") from None
+    arr = _real_array(matrix, name, "matrix")
     if arr.ndim != 2:
         raise ForceLfDError(f"{name} must be 2-D, got shape {arr.shape}")
     if arr.size and (not np.all(np.isfinite(arr)) or arr.min() < 0):
@@ -582,14 +643,13 @@ def _validate_model(
     obs = _as_index_array(observations, "observations")
     if obs.size == 0:
         raise ForceLfDError("observation sequence is empty")
-    try:
-        pi = np.asarray(startprob, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ForceLfDError("startprob must be a numeric vector") from None
+    pi = _real_array(startprob, "startprob", "vector")
     if pi.ndim != 1 or pi.size == 0:
         raise ForceLfDError(f"startprob must be a non-empty 1-D array, got shape {pi.shape}")
     if not np.all(np.isfinite(pi)) or np.any(pi < 0):
         raise ForceLfDError("startprob must be finite and non-negative")
+    if abs(float(pi.sum()) - 1.0) > _ROW_SUM_TOLERANCE:
+        raise ForceLfDError(f"startprob sums to {float(pi.sum()):.6g}; expected 1 (a probability distribution)")
     m = pi.size
     transmat = _as_matrix(transmat, "transmat")
     emissionprob = _as_matrix(emissionprob, "emissionprob")
@@ -602,6 +662,8 @@ def _validate_model(
             f"emissionprob has shape {tuple(emissionprob.shape)}, expected ({m}, n_symbols) "
             f"to match startprob ({m},)"
         )
+    _check_rows(transmat, "transmat")
+    _check_rows(emissionprob, "emissionprob")
     _check_range(obs, int(emissionprob.shape[1]), "observations", "symbol")
     return obs, pi, transmat, emissionprob
 
@@ -629,9 +691,10 @@ def viterbi(observations: Any, startprob: Any, transmat: Any, emissionprob: Any)
     Raises
     ------
     ForceLfDError
-        Empty sequence, symbol out of range (naming the step and symbol), shape mismatch, negative or
-        non-finite probabilities, or no path of non-zero probability (naming the first impossible step and
-        its symbol).
+        Empty sequence, symbol out of range (naming the step and symbol), shape mismatch, complex, negative or
+        non-finite probabilities, a ``startprob`` that does not sum to 1 or a matrix row that sums neither to 1
+        nor to 0 (within 1e-6; a zero row is a state with no way out), or no path of non-zero probability
+        (naming the first impossible step and its symbol).
 
     Notes
     -----
