@@ -708,7 +708,7 @@ def load_demonstrations(
             if kind == "missing":
                 raise ForceLfDError(f"{where}: lists {name!r}, which is not in {folder}")
             if kind is not None:
-                raise ForceLfDError(f"{where}: lists {name!r}, which is {kind}, not a trial CSV file")
+                raise ForceLfDError(f"{folder / name}: is {kind}, not a trial CSV file (listed in {where})")
             real = os.path.realpath(folder / name)
             if real in first:  # "trial1.csv" and "./trial1.csv" (or a link to it): the same trial twice
                 j = first[real]
