@@ -81,12 +81,13 @@ def _check_outputs(args) -> None:
     kind = getattr(args, "out_kind", None)
     if kind is None or getattr(args, "out", None) is None:
         return
-    from .outputs import check_output
+    from .outputs import check_inputs, check_output
 
     inputs = [(role, getattr(args, dest, None)) for dest, role in getattr(args, "inputs", {}).items()]
     implicit = getattr(args, "implicit_inputs", None)
     if implicit is not None:
         inputs += list(implicit(args))
+    check_inputs(inputs)  # a folder or FIFO given as a model file is named as such, not as missing
     check_output(args.out, inputs, folder=kind == "folder")
 
 

@@ -697,6 +697,10 @@ def load_demonstrations(
         raise ForceLfDError(f"{folder}: no such dataset folder" if not folder.exists() else
                             f"{folder}: is not a folder (expected a dataset folder of trial CSV files and "
                             "metadata.json)")
+    kind = _not_a_regular_file(folder / "metadata.json")
+    if kind is not None and not kind.startswith("missing"):
+        raise ForceLfDError(f"{folder / 'metadata.json'}: is {kind}, not a regular file (expected the dataset's "
+                            "metadata, see data/raw/README.md)")
     md = load_metadata(folder)
     csvs = sorted(p.name for p in folder.glob("*.csv") if _not_a_regular_file(p) is None)  # not a folder x.csv
     if md.trials:

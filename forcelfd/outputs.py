@@ -28,7 +28,7 @@ from pathlib import Path
 from ._atomic import output_target
 from .errors import ForceLfDError
 
-__all__ = ["check_output"]
+__all__ = ["check_inputs", "check_output"]
 
 
 def _real(path: str | os.PathLike[str]) -> Path:
@@ -120,3 +120,47 @@ def check_output(
     if not os.access(base, os.W_OK | os.X_OK):
         raise ForceLfDError(f"{option} {text}: cannot create files in {base} (permission denied)")
     return Path(text)
+
+
+def _kind(path: Path) -> str | None:
+    """None for a regular file; else what ``path`` is, in words."""
+    import stat
+
+    mode = os.stat(path).st_mode
+    if stat.S_ISREG(mode):
+        return None
+    return ("a folder" if stat.S_ISDIR(mode) else "a FIFO (named pipe)" if stat.S_ISFIFO(mode)
+            else "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode)
+            else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+
+
+def check_inputs(inputs: Iterable[tuple[str, str | os.PathLike[str] | None]]) -> None:
+    """Refuse an input that exists but is the wrong kind of thing, naming what it is.
+
+    A role ending in ``"folder"`` must be a folder; any other must be a regular file (or a link to one), so that
+    a folder, a FIFO or a link to ``/dev/zero`` given as a model or configuration file is reported as what it is,
+    not as missing (and never read).  Inputs that do not exist are left to the command, which says so.
+
+    Raises
+    ------
+    ForceLfDError
+        ``"<role> <path>: is a folder, not a regular file"`` and the like.
+    """
+    for role, inp in inputs:
+        if inp is None or os.fspath(inp) == "":
+            continue
+        path = Path(os.fspath(inp))
+        try:
+            exists = path.exists()
+        except OSError:
+            continue
+        if not exists:
+            continue
+        via = f" (a link to {os.path.realpath(path)})" if path.is_symlink() else ""
+        if role.endswith("folder"):
+            if not path.is_dir():
+                raise ForceLfDError(f"{path}: is not a folder{via}; expected the {role}")
+        else:
+            kind = _kind(path)
+            if kind is not None:
+                raise ForceLfDError(f"{path}: is {kind}{via}, not a regular file; expected the {role}")

@@ -357,3 +357,21 @@ def test_own_sigterm_handler_is_left_alone_and_restored(tmp_path):
         fh.write("x")
         assert signal.getsignal(signal.SIGTERM) is not before  # ours, while the temporary file exists
     assert signal.getsignal(signal.SIGTERM) == before
+
+
+# ------------------------------------------------------------------------------ inputs of the wrong kind
+def test_inputs_that_exist_but_are_not_files_are_named_as_such(tmp_path, data, capsys):
+    (tmp_path / "adir").mkdir()
+    os.mkfifo(tmp_path / "fifo")
+    (tmp_path / "zero").symlink_to("/dev/zero")
+    out = str(tmp_path / "out.csv")
+    _refused(capsys, ["generate", str(tmp_path / "adir"), "--out", out], "is a folder, not a regular file",
+             "model file")
+    _refused(capsys, ["generate", str(tmp_path / "fifo"), "--out", out], "is a FIFO")  # not read: no hang
+    _refused(capsys, ["train", str(data), "--config", str(tmp_path / "zero"), "--out", out],
+             "is a character device (a link to /dev/zero)", "configuration file")
+    _refused(capsys, ["train", str(data / "trial1.csv"), "--out", out], "is not a folder", "dataset folder")
+    (data / "metadata.json").unlink()
+    (data / "metadata.json").mkdir()
+    _refused(capsys, ["train", str(data), "--out", out], "metadata.json: is a folder, not a regular file")
+    assert not Path(out).exists()
