@@ -110,7 +110,7 @@ def _repository_inputs(args) -> list:
 
     root = repo_root()
     return [("notebooks folder", root / "notebooks"), ("dataset folder", root / "data" / "raw"),
-            ("processed-data folder (written by the notebooks)", root / "data" / "processed")]
+            ("notebooks' output folder", root / "data" / "processed")]
 
 
 class _ListAction(argparse.Action):
