@@ -19,6 +19,15 @@ __all__ = [
     "plot_generated_3d",
     "plot_signals",
     "plot_matrix",
+    "user_colors",
+    "add_user_legend",
+    "plot_cross_track",
+    "deviation_from_others",
+    "plot_deviation_from_others",
+    "plot_position_error",
+    "plot_generated_overview",
+    "plot_fold_boxes",
+    "METHOD_COLORS",
 ]
 
 #: Unit of each magnitude, for axis labels.
@@ -27,10 +36,17 @@ _NAMES = {"x": "X", "y": "Y", "z": "Z", "vx": "$v_x$", "vy": "$v_y$", "vz": "$v_
           "fz": "$F_z$", "tx": r"$\tau_x$", "ty": r"$\tau_y$", "tz": r"$\tau_z$"}
 
 
-def axis_label(column: str, normalised: bool = False) -> str:
-    """``"X [mm]"``, ``"$F_y$ [N]"``, or ``"X (normalised)"``."""
+def axis_label(column: str, normalised: bool = False, frame: bool = False) -> str:
+    """``"X [mm]"``, ``"$F_y$ [N]"``, or ``"X (normalised)"``.
+
+    ``frame=True`` names the frame the column is expressed in: force and torque are in the force/torque sensor's
+    frame (``"$F_y$ [N] (sensor frame)"``), position and velocity in the platform frame.
+    """
     name = _NAMES.get(column, column)
-    return f"{name} (normalised)" if normalised else f"{name} [{UNIT[magnitude_of(column)]}]"
+    label = f"{name} (normalised)" if normalised else f"{name} [{UNIT[magnitude_of(column)]}]"
+    if frame:
+        label += " (sensor frame)" if magnitude_of(column) in ("force", "torque") else " (platform frame)"
+    return label
 
 
 def _ax3d(ax=None):
@@ -57,17 +73,147 @@ def plot_demonstrations_3d(
     **kwargs,
 ):
     """All demonstrations as 3-D lines (one colour per user); ``highlight`` draws one trial thicker."""
-    import matplotlib.pyplot as plt
-
     ax = _ax3d(ax)
-    users = sorted({str(d.user) for d in demos})
-    cmap = plt.get_cmap("tab10")
+    colors = user_colors(demos)
     for i, d in enumerate(demos):
         p = d.get(list(columns))
-        color = cmap(users.index(str(d.user)) % 10) if color_by_user else None
+        color = colors[str(d.user)] if color_by_user else None
         lw = 2.5 if i == highlight else 0.8
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color="k" if i == highlight else color, lw=lw, alpha=0.9, **kwargs)
     _label3d(ax, columns)
+    return ax
+
+
+def user_colors(demos: Sequence[Demonstration]) -> dict[str, tuple]:
+    """One colour per user (matplotlib's ``tab10``; numeric users in numeric order), keyed by ``str(user)``."""
+    import matplotlib.pyplot as plt
+
+    cmap = plt.get_cmap("tab10")
+    users = sorted({str(d.user) for d in demos}, key=lambda u: (not u.isdigit(), int(u) if u.isdigit() else 0, u))
+    return {u: cmap(k % 10) for k, u in enumerate(users)}
+
+
+def _user_name(user: str) -> str:
+    return f"user {user}" if str(user).isdigit() else str(user)
+
+
+def add_user_legend(target, demos: Sequence[Demonstration], **kwargs):
+    """A legend with one entry per user in :func:`user_colors`' colours, on an Axes or a Figure.
+
+    ``kwargs`` go to ``target.legend`` (default ``fontsize=8``, a title naming the number of trials per user).
+    Returns the legend.
+    """
+    from collections import Counter
+
+    from matplotlib.lines import Line2D
+
+    colors = user_colors(demos)
+    counts = Counter(str(d.user) for d in demos)
+    handles = [Line2D([], [], color=c, lw=2.0, label=_user_name(u)) for u, c in colors.items()]
+    per_user = sorted(set(counts.values()))
+    title = f"{len(colors)} users, {per_user[0]} trials each" if len(per_user) == 1 else f"{len(colors)} users"
+    return target.legend(handles=handles, **{"fontsize": 8, "title": title, "title_fontsize": 8, **kwargs})
+
+
+def _along_across(demo_xyz: np.ndarray, schematic) -> tuple[np.ndarray, np.ndarray]:
+    p1 = schematic["landmarks"][["x", "y", "z"]].to_numpy(dtype=float)[0]
+    rel = np.asarray(demo_xyz, dtype=float) - p1
+    return rel @ np.asarray(schematic["direction"], dtype=float), rel @ np.asarray(schematic["lateral"], dtype=float)
+
+
+def plot_cross_track(demos: Sequence[Demonstration], schematic, ax=None, color_by_user: bool = True):
+    """Each demonstration's offset across the drawn path against the distance along it (a stretched plan view).
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        Preprocessed demonstrations (platform frame, positions in mm).
+    schematic : mapping
+        :func:`forcelfd.analysis.platform_schematic`'s output: the path starts at its first landmark (Point 1)
+        and runs along ``direction``; the offset is measured along ``lateral`` (positive to the left of travel).
+
+    Returns
+    -------
+    Axes
+        Distance along the path [mm] (from Point 1) on x, offset across it [mm] on y; the obstacle's ascent, top
+        and descent shaded, the drawn path (offset 0) dashed.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.2))
+    marks = schematic["landmarks"]
+    along_m, _ = _along_across(marks[["x", "y", "z"]].to_numpy(dtype=float), schematic)
+    for i, j, label, color in [(1, 2, "obstacle slope", "0.85"), (2, 4, "obstacle top", "0.72"),
+                               (4, 5, None, "0.85")]:
+        ax.axvspan(along_m[i], along_m[j], color=color, lw=0, zorder=0, label=label)
+    ax.axhline(0.0, color="k", ls="--", lw=1.0, label="drawn path", zorder=1)
+    colors = user_colors(demos)
+    for d in demos:
+        along, across = _along_across(d.get(["x", "y", "z"]), schematic)
+        ax.plot(along, across, lw=0.9, alpha=0.85, color=colors[str(d.user)] if color_by_user else None, zorder=2)
+    ax.set_xlabel("distance along the path from Point 1 [mm] (platform plane)")
+    ax.set_ylabel("offset across the path [mm]")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def deviation_from_others(
+    demos: Sequence[Demonstration], columns: Sequence[str] = ("x", "y", "z"), n_grid: int = 201
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each demonstration's error against the time-normalised mean of the *other* demonstrations.
+
+    Every trial is interpolated (linearly, per column) on ``n_grid`` evenly spaced normalised times; trial ``i``
+    is compared, at each time, with the mean of the other trials there (the ``mean`` baseline of leave one out,
+    evaluated on the grid instead of at key-point times).
+
+    Returns
+    -------
+    tau : ndarray, shape (n_grid,)
+    error : ndarray, shape (n_trials, n_grid, len(columns))
+        Trial minus the mean of the others, in the columns' unit.
+    """
+    if len(demos) < 2:
+        raise ValueError("deviation_from_others needs at least two demonstrations")
+    cols = list(columns)
+    tau = np.linspace(0.0, 1.0, int(n_grid))
+    X = np.stack([np.column_stack([np.interp(tau, d.tau, d.get(c)[:, 0]) for c in cols]) for d in demos])
+    others = (X.sum(axis=0, keepdims=True) - X) / (len(demos) - 1)
+    return tau, X - others
+
+
+def plot_deviation_from_others(
+    demos: Sequence[Demonstration],
+    ax=None,
+    columns: Sequence[str] = ("x", "y", "z"),
+    direction: Sequence[float] | None = None,
+    color_by_user: bool = True,
+):
+    """Each demonstration's deviation [mm] from the mean of the others at the same normalised time.
+
+    Without ``direction``, the distance (norm of :func:`deviation_from_others`); with a ``direction`` (a vector
+    in the ``columns`` space, normalised here), the signed component along it, e.g. the path direction for the
+    lead (+) or lag (-) along the path.  One line per trial, one colour per user.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.2))
+    tau, err = deviation_from_others(demos, columns)
+    if direction is None:
+        values = np.linalg.norm(err, axis=2)
+        ax.set_ylabel("distance from the mean of\nthe other trials [mm]")
+        ax.set_ylim(bottom=0)
+    else:
+        u = np.asarray(direction, dtype=float)
+        values = err @ (u / np.linalg.norm(u))
+        ax.axhline(0.0, color="k", ls="--", lw=1.0)
+        ax.set_ylabel("ahead of the mean of\nthe other trials [mm]")
+    colors = user_colors(demos)
+    for d, v in zip(demos, values, strict=True):
+        ax.plot(tau, v, lw=0.9, alpha=0.85, color=colors[str(d.user)] if color_by_user else None)
+    ax.set_xlabel(_TAU_LABEL)
+    ax.grid(alpha=0.3)
     return ax
 
 
@@ -187,8 +333,12 @@ def plot_generated_signals(
     window: Sequence[float] | None = None,
     xlim: Sequence[float] | None = None,
     reference_keypoints: np.ndarray | None = None,
+    frame: bool = False,
 ):
-    """Generated (red dashed, markers) vs a reference trial (blue) per column against normalised time."""
+    """Generated (red dashed, markers) vs a reference trial (blue) per column against normalised time.
+
+    ``frame=True`` names each column's frame on its axis label (:func:`axis_label`).
+    """
     import matplotlib.pyplot as plt
 
     if axes is None:
@@ -215,11 +365,83 @@ def plot_generated_signals(
             if v.size:
                 pad = 0.08 * (np.ptp(v) or 1.0)
                 ax.set_ylim(v.min() - pad, v.max() + pad)
-        ax.set_ylabel(axis_label(c))
+        ax.set_ylabel(axis_label(c, frame=frame))
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=7)
     axes[-1].set_xlabel(_TAU_LABEL)
     return axes
+
+
+def plot_position_error(
+    generated: pd.DataFrame, reference: Demonstration, ax=None, columns: Sequence[str] = ("x", "y", "z")
+):
+    """Signed error of each position axis, generated minus the reference at the same normalised time [mm].
+
+    The reference is interpolated at the generated points' times (:func:`forcelfd.metrics.paired_reference`,
+    the pairing of the RMSE), so the RMS of everything drawn is the per-axis position RMSE; the legend gives
+    each axis' RMSE.
+    """
+    import matplotlib.pyplot as plt
+
+    from .metrics import paired_reference
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 2.6))
+    cols = list(columns)
+    tau = generated["tau"].to_numpy(dtype=float)
+    err = generated[cols].to_numpy(dtype=float) - paired_reference(reference, tau, cols)
+    ax.axhline(0.0, color="k", lw=0.8)
+    for j, (c, color) in enumerate(zip(cols, ("tab:blue", "tab:orange", "tab:green"), strict=False)):
+        rms = float(np.sqrt(np.mean(err[:, j] ** 2)))
+        ax.plot(tau, err[:, j], "-o", ms=2.5, lw=1.0, color=color,
+                label=f"{_NAMES.get(c, c)}: RMSE {rms:.2f} mm")
+    ax.set_xlabel(_TAU_LABEL)
+    ax.set_ylabel("generated − test [mm]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=7, ncols=len(cols))
+    return ax
+
+
+def plot_generated_overview(
+    generated: pd.DataFrame,
+    reference: Demonstration,
+    reference_keypoints: np.ndarray | None = None,
+    signals: Sequence[str] = ("z", "fy"),
+    title: str | None = None,
+    view: tuple[float, float] = (20.0, -65.0),
+):
+    """A generated trajectory against the test trial: 3-D path, signals against time, and the position error.
+
+    Left: :func:`plot_generated_3d`.  Right, stacked against normalised time: each of ``signals``
+    (:func:`plot_generated_signals`, frames named on the labels) and the per-axis position error
+    (:func:`plot_position_error`), where errors of a few millimetres are visible.
+
+    Returns
+    -------
+    (Figure, dict)
+        The axes: ``"3d"``, one per signal column, and ``"error"``.
+    """
+    import matplotlib.pyplot as plt
+
+    n = len(signals) + 1
+    fig = plt.figure(figsize=(14, 2.3 * n + 0.9))
+    grid = fig.add_gridspec(n, 2, width_ratios=[1.0, 1.15])
+    ax3 = fig.add_subplot(grid[:, 0], projection="3d")
+    plot_generated_3d(generated, reference, ax=ax3, reference_keypoints=reference_keypoints)
+    ax3.view_init(elev=view[0], azim=view[1])
+    ax3.set_box_aspect((1.0, 0.7, 0.45))
+    first = fig.add_subplot(grid[0, 1])
+    sig_axes = [first] + [fig.add_subplot(grid[k, 1], sharex=first) for k in range(1, n)]
+    plot_generated_signals(generated, reference, list(signals), axes=sig_axes[:-1],
+                           reference_keypoints=reference_keypoints, frame=True)
+    plot_position_error(generated, reference, ax=sig_axes[-1])
+    for a in sig_axes[:-1]:
+        a.set_xlabel("")
+        a.tick_params(labelbottom=False)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return fig, {"3d": ax3, **dict(zip(signals, sig_axes[:-1], strict=True)), "error": sig_axes[-1]}
 
 
 def plot_keypoint_rate(rates: dict[str, pd.DataFrame], ax=None, window: Sequence[float] | None = None):
@@ -431,6 +653,57 @@ def plot_normalised_signals(
 #: Colour of each compared method (:data:`forcelfd.compare.METHODS`), as in notebooks 12 and 13.
 METHOD_COLORS = {"mean": "tab:gray", "gmr": "tab:green", "promp": "tab:purple", "hmm-paper": "tab:red",
                  "hmm": "tab:orange"}
+
+
+def plot_fold_boxes(
+    wide: pd.DataFrame,
+    methods: Sequence[str] | None = None,
+    ax=None,
+    colors: dict[str, str] | None = None,
+    highlight=None,
+    highlight_label: str = "paper's single test trial",
+    seed: int = 0,
+    jitter: float = 0.15,
+    s: float = 14,
+    alpha: float = 0.8,
+    ylabel: str = "position RMSE [mm]",
+):
+    """Box plot of one score per fold and method, with every fold as a jittered dot in the method's colour.
+
+    Boxes, whiskers and medians are black, so that no method's colour (:data:`METHOD_COLORS`) is mistaken for
+    a median.
+
+    Parameters
+    ----------
+    wide : DataFrame
+        One row per fold, one column per method (NaN: the method failed on that fold; left out).
+    methods : sequence of str, optional
+        The columns drawn, left to right (default: all of ``wide``'s).
+    highlight : index label, optional
+        A row of ``wide`` marked with an open diamond on every method (legend entry ``highlight_label``).
+    seed : int
+        Seed of the horizontal jitter.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.5))
+    methods = list(wide.columns) if methods is None else list(methods)
+    colors = {**METHOD_COLORS, **(colors or {})}
+    black = {"color": "k"}
+    ax.boxplot([wide[m].dropna() for m in methods], tick_labels=methods, widths=0.55, showfliers=False,
+               boxprops=black, whiskerprops=black, capprops=black, medianprops={"color": "k", "lw": 1.6})
+    rng = np.random.default_rng(seed)
+    for k, m in enumerate(methods, start=1):
+        y = wide[m].dropna().to_numpy()
+        ax.scatter(k + rng.uniform(-jitter, jitter, y.size), y, s=s, color=colors.get(m, "0.4"), alpha=alpha,
+                   zorder=3)
+        if highlight is not None:
+            ax.scatter(k, wide.loc[highlight, m], marker="D", s=55, facecolor="none", edgecolor="k", zorder=4,
+                       label=highlight_label if k == 1 else None)
+    ax.plot([], [], color="k", lw=1.6, label="median (box: quartiles; whiskers: 1.5 IQR)")
+    ax.set_ylabel(ylabel)
+    return ax
 
 
 def plot_methods_2d(
