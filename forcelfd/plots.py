@@ -424,23 +424,28 @@ def plot_generated_overview(
     import matplotlib.pyplot as plt
 
     n = len(signals) + 1
-    fig = plt.figure(figsize=(14, 2.3 * n + 0.9))
-    grid = fig.add_gridspec(n, 2, width_ratios=[1.0, 1.15])
+    fig = plt.figure(figsize=(15, 2.4 * n + 1.0))
+    grid = fig.add_gridspec(n, 2, width_ratios=[1.0, 1.1], left=0.02, right=0.98, bottom=0.08, top=0.88,
+                            wspace=0.22, hspace=0.32)
     ax3 = fig.add_subplot(grid[:, 0], projection="3d")
     plot_generated_3d(generated, reference, ax=ax3, reference_keypoints=reference_keypoints)
     ax3.view_init(elev=view[0], azim=view[1])
     ax3.set_box_aspect((1.0, 0.7, 0.45))
+    ax3.set_title("(a) 3-D path (platform frame)", fontsize=10)
     first = fig.add_subplot(grid[0, 1])
     sig_axes = [first] + [fig.add_subplot(grid[k, 1], sharex=first) for k in range(1, n)]
     plot_generated_signals(generated, reference, list(signals), axes=sig_axes[:-1],
                            reference_keypoints=reference_keypoints, frame=True)
     plot_position_error(generated, reference, ax=sig_axes[-1])
-    for a in sig_axes[:-1]:
+    letters = "bcdefghij"
+    for k, (a, c) in enumerate(zip(sig_axes[:-1], signals, strict=True)):
         a.set_xlabel("")
         a.tick_params(labelbottom=False)
+        what = "height of the tool tip" if c == "z" else magnitude_of(c)
+        a.set_title(f"({letters[k]}) {what}, {_NAMES.get(c, c)}, against normalised time", fontsize=10)
+    sig_axes[-1].set_title(f"({letters[n - 1]}) position error per axis at the generated points", fontsize=10)
     if title:
         fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
     return fig, {"3d": ax3, **dict(zip(signals, sig_axes[:-1], strict=True)), "error": sig_axes[-1]}
 
 
