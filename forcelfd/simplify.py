@@ -19,7 +19,11 @@ Effective area (Visvalingam–Whyatt)
     (clipped at 0) with ``a``, ``b`` the vectors to the two neighbours; units of the points squared.
 
 The Douglas–Peucker implementation is iterative and vectorised (see :func:`douglas_peucker`); it returns
-exactly what the classic recursive algorithm returns with this distance, without its recursion limit.
+exactly what the classic recursive algorithm returns with this distance, without its recursion limit.  It has
+two back-ends with identical results: the NumPy one (the reference, always available, tested against a plain
+recursive loop) and a compiled numba kernel (``forcelfd._dp_numba``, tested against the NumPy one), which
+:func:`douglas_peucker` uses for large inputs when numba is installed (:func:`dp_backends`,
+:func:`load_dp_kernel`).
 Coordinates so large or small that squared distances would overflow or underflow are first rescaled by a
 power of two, which is exact.
 """
@@ -36,9 +40,26 @@ from numpy.typing import ArrayLike
 
 from .errors import ForceLfDError
 
-__all__ = ["METHODS", "douglas_peucker", "max_deviation", "simplify", "visvalingam_whyatt"]
+__all__ = [
+    "DP_BACKENDS",
+    "DP_KERNEL_MIN_POINTS",
+    "METHODS",
+    "douglas_peucker",
+    "dp_backends",
+    "load_dp_kernel",
+    "max_deviation",
+    "simplify",
+    "visvalingam_whyatt",
+]
 
 METHODS: tuple[str, ...] = ("douglas-peucker", "visvalingam-whyatt")
+#: Douglas–Peucker back-ends (the ``backend`` argument of :func:`douglas_peucker`).
+DP_BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
+#: ``backend="auto"`` uses the compiled kernel from this many points on, or at any size once the kernel is loaded
+#: in the process (:func:`load_dp_kernel`).  Loading costs about a second (importing numba, reading the compiled
+#: kernel from numba's cache; compiling it the first time takes a few seconds more), about what the NumPy path
+#: takes for 200,000 × 12 points, so smaller inputs in a process that has not loaded it stay on NumPy.
+DP_KERNEL_MIN_POINTS = 200_000
 
 # Points per chunk of the distance computation: the working set, about (3·n_dims + 4)·_CHUNK·8 bytes, should
 # stay in the CPU cache (≈ 3 MB at 12 dimensions).
@@ -173,9 +194,63 @@ def _scale_for_range(x: np.ndarray, small: float = _SMALL, big_limit: float = _B
 
 
 # ----------------------------------------------------------------------------------------------------------
+# the compiled kernel (loaded on demand)
+# ----------------------------------------------------------------------------------------------------------
+# None: not tried yet; False: numba is not installed (or failed to load); else (dp_mark, transpose)
+_KERNEL: tuple | bool | None = None
+_KERNEL_ERROR = ""
+
+
+def _kernel(required: bool = False) -> tuple | None:
+    """The compiled kernel's (mark, transpose) functions, loading them on first use; None without numba."""
+    global _KERNEL, _KERNEL_ERROR
+    if _KERNEL is None:
+        try:
+            from . import _dp_numba
+        except ImportError as exc:
+            _KERNEL, _KERNEL_ERROR = False, f"{type(exc).__name__}: {exc}"
+        else:
+            _dp_numba.load()
+            _KERNEL = (_dp_numba.dp_mark, _dp_numba.transpose)
+    if _KERNEL is False:
+        if required:
+            raise ForceLfDError(f"douglas_peucker: backend 'numba' needs numba ({_KERNEL_ERROR}); "
+                                "pip install -r environment.txt, or use backend='numpy'")
+        return None
+    return _KERNEL
+
+
+def load_dp_kernel() -> bool:
+    """Load the compiled Douglas–Peucker kernel now (import numba; compile it, or read it from numba's cache).
+
+    Afterwards ``douglas_peucker(..., backend="auto")`` uses it at every size.  Call it at the start of an
+    interactive session or a long run, where the second or so it costs pays off; a short-lived process that
+    simplifies only small trajectories is faster without it.
+
+    Returns
+    -------
+    bool
+        Whether the kernel is available (False: numba is not installed; the NumPy path is used).
+    """
+    return _kernel() is not None
+
+
+def dp_backends() -> tuple[str, ...]:
+    """The Douglas–Peucker back-ends usable here: ``("numba", "numpy")``, or ``("numpy",)`` without numba.
+
+    Checks whether numba can be imported without importing it (nor loading the kernel).
+    """
+    if _KERNEL is None:
+        import importlib.util
+
+        return ("numba", "numpy") if importlib.util.find_spec("numba") is not None else ("numpy",)
+    return ("numba", "numpy") if _KERNEL else ("numpy",)
+
+
+# ----------------------------------------------------------------------------------------------------------
 # Douglas–Peucker
 # ----------------------------------------------------------------------------------------------------------
-def douglas_peucker(points: ArrayLike, tolerance: float) -> np.ndarray:
+def douglas_peucker(points: ArrayLike, tolerance: float, *, backend: str = "auto") -> np.ndarray:
     """N-D Douglas–Peucker simplification: the indices of the key points of a trajectory.
 
     Starting from the segment between the first and the last point, the interior point farthest from the
@@ -195,6 +270,11 @@ def douglas_peucker(points: ArrayLike, tolerance: float) -> np.ndarray:
         Largest allowed distance, in the units of ``points``, of a dropped point to the line of the two kept
         points that bracket it; ``>= 0``.  ``0`` keeps every point that is not exactly on its segment's line;
         ``inf`` keeps only the two end points.
+    backend : {"auto", "numba", "numpy"}
+        ``"numpy"``: the vectorised NumPy implementation (the reference); ``"numba"``: the compiled kernel
+        (numba must be installed); ``"auto"`` (default): the kernel when numba is installed and either
+        ``n_points >= DP_KERNEL_MIN_POINTS`` or the kernel is already loaded in this process, else NumPy.  The
+        kept indices are identical whichever runs.
 
     Returns
     -------
@@ -205,8 +285,8 @@ def douglas_peucker(points: ArrayLike, tolerance: float) -> np.ndarray:
     Raises
     ------
     ForceLfDError
-        If ``points`` is not a non-empty 2-D array of finite numbers, or ``tolerance`` is negative, NaN or not
-        a real number.
+        If ``points`` is not a non-empty 2-D array of finite numbers, ``tolerance`` is negative, NaN or not
+        a real number, ``backend`` is not one of :data:`DP_BACKENDS`, or ``"numba"`` is asked for without numba.
 
     Notes
     -----
@@ -222,19 +302,32 @@ def douglas_peucker(points: ArrayLike, tolerance: float) -> np.ndarray:
     number of passes is the depth of the classic recursion and each point is examined once per level, so the
     work is the classic algorithm's — ``O(n log n)`` for typical data, ``O(n²)`` at worst (every split
     peeling off one point) — done at NumPy speed.
+
+    The compiled kernel runs the classic algorithm with an explicit stack, one pass over each segment's
+    interior in blocks of points computed in SIMD lanes, with the same arithmetic step by step (module
+    docstring of ``forcelfd._dp_numba``); on a transposed copy of the points (memory: the input once more).
     """
+    if backend not in DP_BACKENDS:
+        raise ForceLfDError(f"backend must be one of {', '.join(DP_BACKENDS)}; got {backend!r}")
     x = _as_points(points, "points")
     tol = _as_nonneg_number(tolerance, "tolerance")
     n = x.shape[0]
+    kernel = None
+    if backend == "numba" or backend == "auto" and (n >= DP_KERNEL_MIN_POINTS or callable(_KERNEL)):
+        kernel = _kernel(required=backend == "numba")
     if n <= 2:
         return np.arange(n, dtype=np.int64)
     scale = _scale_for_range(x)
     if scale != 1.0:
         x = x * scale  # exact; never scale the caller's array in place
         tol *= scale
-    xr = np.ascontiguousarray(x)  # row-major, for gathering end points (read only)
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
+    if kernel is not None:
+        mark, transpose = kernel
+        mark(transpose(np.ascontiguousarray(x)), tol, keep)
+        return np.flatnonzero(keep).astype(np.int64, copy=False)
+    xr = np.ascontiguousarray(x)  # row-major, for gathering end points (read only)
     # the column-major copy is handed over, so that it can be freed once re-packed
     _dp_iterate(np.ascontiguousarray(x.T), xr, tol, keep)
     return np.flatnonzero(keep).astype(np.int64, copy=False)

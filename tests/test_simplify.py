@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import math
+import subprocess
 import sys
 
 import numpy as np
@@ -135,6 +136,11 @@ PARAMS = [
     (5, 3, 0.5),
 ]
 
+#: The Douglas–Peucker back-ends of this installation (the compiled kernel only with numba).
+BACKENDS_AVAILABLE = S.dp_backends()
+needs_numba = pytest.mark.skipif("numba" not in BACKENDS_AVAILABLE, reason="numba is not installed")
+BACKENDS = ["numpy", pytest.param("numba", marks=needs_numba)]
+
 
 # ----------------------------------------------------------------------------------------------------------
 # strategies
@@ -177,7 +183,7 @@ def check_basic(idx: np.ndarray, n: int) -> None:
 @given(x=int_points(), tol=tolerances, params=st.sampled_from(PARAMS))
 def test_dp_equals_reference_integer_grid(x, tol, params):
     with dp_params(*params):
-        got = douglas_peucker(x, tol)
+        got = douglas_peucker(x, tol, backend="numpy")
     check_basic(got, len(x))
     assert got.tolist() == ref_douglas_peucker(x, tol)
 
@@ -187,7 +193,7 @@ def test_dp_equals_reference_integer_grid(x, tol, params):
 def test_dp_equals_reference_floats(x, tol, params):
     assume(not 0 < np.abs(x).max() < 2.0**-480)  # we rescale such data (exactly); the plain loop underflows
     with dp_params(*params):
-        got = douglas_peucker(x, tol)
+        got = douglas_peucker(x, tol, backend="numpy")
     check_basic(got, len(x))
     assert got.tolist() == ref_douglas_peucker(x, tol)
 
@@ -198,15 +204,16 @@ def test_dp_equals_reference_at_boundary_tolerance(x, data, params):
     assume(not 0 < np.abs(x).max() < 2.0**-480)
     tol = tolerance_at_a_distance(x, data)
     with dp_params(*params):
-        got = douglas_peucker(x, tol)
+        got = douglas_peucker(x, tol, backend="numpy")
     assert got.tolist() == ref_douglas_peucker(x, tol)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @SETTINGS
 @given(x=st.one_of(int_points(), float_points()), tol=tolerances)
-def test_dp_bound_holds(x, tol):
+def test_dp_bound_holds(x, tol, backend):
     x0 = x.copy()
-    got = douglas_peucker(x, tol)
+    got = douglas_peucker(x, tol, backend=backend)
     assert np.array_equal(x, x0)  # the input is not modified
     check_basic(got, len(x))
     dev = independent_deviations(x, got)
@@ -221,74 +228,84 @@ def test_dp_bound_holds(x, tol):
 @given(x=float_points(max_n=40, max_d=12), params=st.sampled_from(PARAMS))
 def test_dp_large_tolerance_keeps_only_the_ends(x, params):
     with dp_params(*params):
-        assert douglas_peucker(x, math.inf).tolist() == sorted({0, len(x) - 1})
-        assert douglas_peucker(x, 1e9).tolist() == sorted({0, len(x) - 1})
+        assert douglas_peucker(x, math.inf, backend="numpy").tolist() == sorted({0, len(x) - 1})
+        assert douglas_peucker(x, 1e9, backend="numpy").tolist() == sorted({0, len(x) - 1})
+    for backend in BACKENDS_AVAILABLE:
+        assert douglas_peucker(x, math.inf, backend=backend).tolist() == sorted({0, len(x) - 1})
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @SETTINGS
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 60), d=st.integers(2, 12))
-def test_dp_zero_tolerance_keeps_all_points_in_general_position(seed, n, d):
+def test_dp_zero_tolerance_keeps_all_points_in_general_position(seed, n, d, backend):
     x = np.random.default_rng(seed).normal(size=(n, d))
-    assert douglas_peucker(x, 0.0).tolist() == list(range(n))
+    assert douglas_peucker(x, 0.0, backend=backend).tolist() == list(range(n))
 
 
-def test_dp_zero_tolerance_drops_exactly_collinear_points():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_zero_tolerance_drops_exactly_collinear_points(backend):
     t = np.arange(7.0)
     x = np.column_stack([t, 2 * t, np.zeros_like(t)])  # on one line, residuals exactly 0
-    assert douglas_peucker(x, 0.0).tolist() == [0, 6]
+    assert douglas_peucker(x, 0.0, backend=backend).tolist() == [0, 6]
     y = np.array([[0, 0], [1, 0], [2, 0], [2, 1], [2, 2], [2, 3]], dtype=float)
-    assert douglas_peucker(y, 0.0).tolist() == [0, 2, 5]
+    assert douglas_peucker(y, 0.0, backend=backend).tolist() == [0, 2, 5]
 
 
-def test_dp_closed_loop_coincident_end_points():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_closed_loop_coincident_end_points(backend):
     # a square walked back to its start: first and last rows equal; distances are then to that point
     sq = np.array([[0, 0], [1, 0], [2, 0], [2, 1], [2, 2], [1, 2], [0, 2], [0, 1], [0, 0]], dtype=float)
-    got = douglas_peucker(sq, 0.1)
+    got = douglas_peucker(sq, 0.1, backend=backend)
     assert got.tolist() == ref_douglas_peucker(sq, 0.1) == [0, 2, 4, 6, 8]
     # the farthest point from the coincident ends is kept even with a large tolerance below its distance
-    assert douglas_peucker(sq, 2.8).tolist() == [0, 4, 8]  # |(2, 2)| = 2.83 > 2.8
-    assert douglas_peucker(sq, 2.9).tolist() == [0, 8]
+    assert douglas_peucker(sq, 2.8, backend=backend).tolist() == [0, 4, 8]  # |(2, 2)| = 2.83 > 2.8
+    assert douglas_peucker(sq, 2.9, backend=backend).tolist() == [0, 8]
     # out and back along a line: the turning point must survive
     back = np.array([[0.0], [1.0], [2.0], [3.0], [2.0], [1.0], [0.0]])
-    assert douglas_peucker(back, 0.5).tolist() == [0, 3, 6]
+    assert douglas_peucker(back, 0.5, backend=backend).tolist() == [0, 3, 6]
 
 
-def test_dp_pause_with_repeated_rows():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_pause_with_repeated_rows(backend):
     # a pause at a corner: the first of the equal rows is the farthest point (ties go to the first index),
     # and the kept indices are the true time indices (no search for equal rows)
     x = np.array([[0, 0], [1, 0], [2, 0], [2, 0], [2, 0], [2, 1], [2, 2]], dtype=float)
-    assert douglas_peucker(x, 0.1).tolist() == ref_douglas_peucker(x, 0.1) == [0, 2, 6]
+    assert douglas_peucker(x, 0.1, backend=backend).tolist() == ref_douglas_peucker(x, 0.1) == [0, 2, 6]
     # a pause at the start, an excursion, and the return to the pause point: coincident ends
     y = np.array([[0, 0], [0, 0], [0, 0], [1, 0], [0, 0]], dtype=float)
-    assert douglas_peucker(y, 0.5).tolist() == [0, 3, 4]
+    assert douglas_peucker(y, 0.5, backend=backend).tolist() == [0, 3, 4]
     # [0, 0] -> [1, 1] -> [0, 0]: the authors' code returned only the first point here
-    assert douglas_peucker([[0, 0], [1, 1], [0, 0]], 0.5).tolist() == [0, 1, 2]
+    assert douglas_peucker([[0, 0], [1, 1], [0, 0]], 0.5, backend=backend).tolist() == [0, 1, 2]
     # a pause in the middle of a straight line drops the repeated rows
     line = np.array([[0, 0], [1, 0], [1, 0], [1, 0], [2, 0]], dtype=float)
-    assert douglas_peucker(line, 0.0).tolist() == [0, 4]
+    assert douglas_peucker(line, 0.0, backend=backend).tolist() == [0, 4]
 
 
-def test_dp_identical_rows():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_identical_rows(backend):
     x = np.ones((50, 12))
-    assert douglas_peucker(x, 0.0).tolist() == [0, 49]
+    assert douglas_peucker(x, 0.0, backend=backend).tolist() == [0, 49]
     x[20] = 2.0  # a single outlier in a run of identical rows (coincident ends all the way down)
-    assert douglas_peucker(x, 0.0).tolist() == [0, 20, 49]
+    assert douglas_peucker(x, 0.0, backend=backend).tolist() == [0, 20, 49]
 
 
-def test_dp_small_inputs():
-    assert douglas_peucker([[1.0, 2.0]], 0.1).tolist() == [0]
-    assert douglas_peucker([[1.0, 2.0], [1.0, 2.0]], 0.1).tolist() == [0, 1]
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_small_inputs(backend):
+    assert douglas_peucker([[1.0, 2.0]], 0.1, backend=backend).tolist() == [0]
+    assert douglas_peucker([[1.0, 2.0], [1.0, 2.0]], 0.1, backend=backend).tolist() == [0, 1]
     # in one dimension every point is on the line through two distinct end points
-    assert douglas_peucker([[0.0], [5.0], [1.0]], 0.0).tolist() == [0, 2]
-    assert douglas_peucker([[0.0], [5.0], [0.0]], 4.0).tolist() == [0, 1, 2]  # coincident ends: |AP|
-    assert douglas_peucker(np.array([[0, 0], [1, 5], [2, 0]]), 1).tolist() == [0, 1, 2]  # ints accepted
+    assert douglas_peucker([[0.0], [5.0], [1.0]], 0.0, backend=backend).tolist() == [0, 2]
+    # coincident ends: |AP|
+    assert douglas_peucker([[0.0], [5.0], [0.0]], 4.0, backend=backend).tolist() == [0, 1, 2]
+    assert douglas_peucker(np.array([[0, 0], [1, 5], [2, 0]]), 1, backend=backend).tolist() == [0, 1, 2]  # ints
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @SETTINGS
 @given(x=hnp.arrays(np.float64, st.tuples(st.integers(2, 40), st.just(1)),
                    elements=st.integers(-5, 5).map(float)))
-def test_dp_one_dimensional(x):
-    got = douglas_peucker(x, 0.5)
+def test_dp_one_dimensional(x, backend):
+    got = douglas_peucker(x, 0.5, backend=backend)
     assert got.tolist() == ref_douglas_peucker(x, 0.5)
     if x[0, 0] != x[-1, 0]:  # every point lies on the line through distinct ends
         assert got.tolist() == [0, len(x) - 1]
@@ -304,10 +321,13 @@ def test_dp_twelve_dimensional_against_reference():
         ref = ref_douglas_peucker(x, tol)
         for params in PARAMS:
             with dp_params(*params):
-                assert douglas_peucker(x, tol).tolist() == ref, (tol, params)
+                assert douglas_peucker(x, tol, backend="numpy").tolist() == ref, (tol, params)
+        for backend in BACKENDS_AVAILABLE:
+            assert douglas_peucker(x, tol, backend=backend).tolist() == ref, (tol, backend)
 
 
-def test_dp_long_input_no_recursion_and_matches_reference():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_long_input_no_recursion_and_matches_reference(backend):
     rng = np.random.default_rng(3)
     x = np.cumsum(rng.normal(size=(100_000, 3)), axis=0)
     x[50_000:50_010] = x[50_000]  # a pause
@@ -319,7 +339,7 @@ def test_dp_long_input_no_recursion_and_matches_reference():
     old = sys.getrecursionlimit()
     sys.setrecursionlimit(depth + 40)  # no room for a recursive implementation
     try:
-        got = douglas_peucker(x, 25.0)
+        got = douglas_peucker(x, 25.0, backend=backend)
     finally:
         sys.setrecursionlimit(old)
     check_basic(got, len(x))
@@ -327,31 +347,34 @@ def test_dp_long_input_no_recursion_and_matches_reference():
     assert max_deviation(x, got) <= 25.0
 
 
-def test_dp_deep_splitting_sequence():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_deep_splitting_sequence(backend):
     # a decaying zigzag: every split peels off one point, so the classic recursion is n levels deep
     # (2000 levels, beyond Python's default recursion limit of 1000)
     n = 2000
     i = np.arange(n, dtype=float)
     x = np.column_stack([i, (-1.0) ** i * 0.99**i])
-    assert douglas_peucker(x, 0.0).tolist() == list(range(n))
+    assert douglas_peucker(x, 0.0, backend=backend).tolist() == list(range(n))
 
 
-def test_dp_extreme_magnitudes_are_rescaled_exactly():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dp_extreme_magnitudes_are_rescaled_exactly(backend):
     rng = np.random.default_rng(11)
     x = rng.normal(size=(200, 4))
-    base = douglas_peucker(x, 0.3)
+    base = douglas_peucker(x, 0.3, backend=backend)
     for s in (2.0**600, 2.0**-600):
-        assert douglas_peucker(x * s, 0.3 * s).tolist() == base.tolist()
+        assert douglas_peucker(x * s, 0.3 * s, backend=backend).tolist() == base.tolist()
     big = np.array([[0.0, 0.0], [1e300, 1e300], [2e300, -1e300], [3e300, 0.0]])
-    assert douglas_peucker(big, 1e299).tolist() == [0, 1, 2, 3]
+    assert douglas_peucker(big, 1e299, backend=backend).tolist() == [0, 1, 2, 3]
     assert max_deviation(big, [0, 3]) == pytest.approx(1e300 / 1.0)
     for col in (np.full((3, 1), 2e-167), np.array([[1e-300], [3e-300], [1e-300]]), np.full((4, 1), 1e250)):
         before = col.copy()
         for tol in (0.0, 1e-301, 1e9, math.inf):
-            douglas_peucker(col, tol)
+            douglas_peucker(col, tol, backend=backend)
             visvalingam_whyatt(col, tolerance=tol)
         assert np.array_equal(col, before)  # rescaling never touches the caller's array
-    assert douglas_peucker(np.array([[1e-300], [3e-300], [1e-300]]), 1e-301).tolist() == [0, 1, 2]
+    tiny = np.array([[1e-300], [3e-300], [1e-300]])
+    assert douglas_peucker(tiny, 1e-301, backend=backend).tolist() == [0, 1, 2]
     assert visvalingam_whyatt(big, n_keep=3).tolist() == [0, 2, 3]
 
 
@@ -367,6 +390,105 @@ def test_dot_mode_is_sequential():
             for k in range(1, d):
                 acc = acc + a[k, j] * b[k, j]
             assert out[j] == acc
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the compiled kernel against the NumPy path (the reference) and the recursive loop
+# ----------------------------------------------------------------------------------------------------------
+@needs_numba
+@SETTINGS
+@given(x=st.one_of(int_points(), float_points(max_n=60)), tol=tolerances)
+def test_kernel_equals_numpy_path_and_reference(x, tol):
+    assume(not 0 < np.abs(x).max() < 2.0**-480)
+    got = douglas_peucker(x, tol, backend="numba")
+    check_basic(got, len(x))
+    assert got.tolist() == douglas_peucker(x, tol, backend="numpy").tolist() == ref_douglas_peucker(x, tol)
+
+
+@needs_numba
+@SETTINGS
+@given(x=st.one_of(int_points(), float_points()), data=st.data())
+def test_kernel_equals_numpy_path_at_boundary_tolerance(x, data):
+    assume(not 0 < np.abs(x).max() < 2.0**-480)
+    tol = tolerance_at_a_distance(x, data)
+    assert douglas_peucker(x, tol, backend="numba").tolist() == douglas_peucker(x, tol, backend="numpy").tolist()
+
+
+@needs_numba
+@SETTINGS
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 3000), d=st.integers(1, 13),
+       noise=st.sampled_from([0.0, 1e-4, 1e-3, 1e-2, 0.1]), tol=st.sampled_from([0.0, 1e-3, 0.005, 0.05]),
+       repeat=st.booleans())  # fmt: skip
+def test_kernel_equals_numpy_path_on_trajectories(seed, n, d, noise, tol, repeat):
+    """Longer smooth-plus-noise trajectories (several blocks of the kernel per segment), with pauses."""
+    from forcelfd.bench import smooth_plus_noise
+
+    x = smooth_plus_noise(n, d, noise, seed=seed % 1000)
+    if repeat:  # a pause: repeated rows, and coincident end points when it reaches the end
+        x[n // 3 :] = x[n // 3]
+    assert douglas_peucker(x, tol, backend="numba").tolist() == douglas_peucker(x, tol, backend="numpy").tolist()
+
+
+@needs_numba
+@pytest.mark.parametrize("noise", [0.001, 0.01])
+def test_kernel_equals_numpy_path_at_bench_size(noise):
+    from forcelfd.bench import smooth_plus_noise
+
+    x = smooth_plus_noise(20_000, 12, noise)
+    got = douglas_peucker(x, 0.005, backend="numba")
+    assert np.array_equal(got, douglas_peucker(x, 0.005, backend="numpy"))
+    assert np.array_equal(got, numpy_reference_dp(x, 0.005))
+
+
+@needs_numba
+def test_kernel_accepts_any_layout_and_leaves_the_input_alone():
+    rng = np.random.default_rng(4)
+    base = np.cumsum(rng.normal(size=(500, 6)), axis=0)
+    ref = douglas_peucker(base, 1.0, backend="numpy").tolist()
+    for x in (np.asfortranarray(base), base[:, ::-1][:, ::-1], base.astype(np.float32).astype(float)):
+        before = x.copy()
+        want = douglas_peucker(x, 1.0, backend="numpy").tolist()
+        assert douglas_peucker(x, 1.0, backend="numba").tolist() == want
+        assert np.array_equal(x, before)
+    assert douglas_peucker(np.asfortranarray(base), 1.0, backend="numba").tolist() == ref
+    wide = np.repeat(base, 2, axis=0)[::2]  # a strided view
+    assert douglas_peucker(wide, 1.0, backend="numba").tolist() == ref
+
+
+def test_backend_choice(monkeypatch):
+    x = np.random.default_rng(2).normal(size=(40, 3))
+    want = douglas_peucker(x, 0.5, backend="numpy").tolist()
+    with pytest.raises(ForceLfDError, match="backend must be one of auto, numba, numpy; got 'fast'"):
+        douglas_peucker(x, 0.5, backend="fast")
+    calls = []
+    real = S._kernel
+    monkeypatch.setattr(S, "_kernel", lambda required=False: calls.append(required) or real(required))
+    monkeypatch.setattr(S, "_KERNEL", None)  # not loaded in this process
+    assert douglas_peucker(x, 0.5).tolist() == want and calls == []  # small input: NumPy, numba not imported
+    monkeypatch.setattr(S, "DP_KERNEL_MIN_POINTS", 40)
+    assert douglas_peucker(x, 0.5).tolist() == want and calls == [False]  # large enough: the kernel if any
+    monkeypatch.setattr(S, "_KERNEL", False)  # numba missing
+    monkeypatch.setattr(S, "_KERNEL_ERROR", "ModuleNotFoundError: No module named 'numba'")
+    assert douglas_peucker(x, 0.5).tolist() == want  # auto falls back to NumPy
+    with pytest.raises(ForceLfDError, match="backend 'numba' needs numba .*No module named 'numba'"):
+        douglas_peucker(x, 0.5, backend="numba")
+    assert S.dp_backends() == ("numpy",) and S.load_dp_kernel() is False
+
+
+@needs_numba
+def test_loaded_kernel_serves_auto_at_every_size():
+    assert S.load_dp_kernel() is True and S.dp_backends() == ("numba", "numpy")
+    x = np.random.default_rng(9).normal(size=(30, 4))
+    assert douglas_peucker(x, 0.5).tolist() == douglas_peucker(x, 0.5, backend="numpy").tolist()
+
+
+def test_small_inputs_do_not_import_numba():
+    """A short-lived process (the command line) that simplifies small trajectories never pays for numba."""
+    code = ("import sys, numpy as np; from forcelfd.simplify import douglas_peucker; "
+            "douglas_peucker(np.random.default_rng(0).normal(size=(5000, 12)), 0.1); print('numba' in sys.modules)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "False"
 
 
 # ----------------------------------------------------------------------------------------------------------
