@@ -19,7 +19,7 @@ REQUIRED_PARAMETERS = ("data_dir", "out_dir", "figures_dir", "seed")
 
 
 def test_the_numbered_set_is_there():
-    numbers = [p.name[:2] for p in NOTEBOOKS]
+    numbers = [p.name[:2] for p in NOTEBOOKS if p.name[:2] != "00"]  # 00: the interactive explorer
     assert numbers[:10] == [f"{i:02d}" for i in range(1, 11)], numbers
 
 
