@@ -7,7 +7,7 @@ The grid is tolerance × number of time groups (2 × 2 points).  At every point 
 (05_motion_only, §3.1) fits and evaluates the motion-only model with two velocity resolutions (3.1a, 3.1b)
 in two decoding variants ("paper", "forcelfd") on the paper's held-out trial, draws its figures and writes
 its record; the in-process path evaluates the same four configurations per point with
-``forcelfd.sweep.grid`` (no kernel, no figures).  The leave-one-out row shows what one configuration costs
+``forcelfd.grids.grid`` (no kernel, no figures).  The leave-one-out row shows what one configuration costs
 with the 30-fold protocol of the sensitivity analysis (notebook 11).  The Dask rows run the same in-process grid
 through joblib's dask backend on a local cluster of ``--jobs`` worker processes (cluster start-up excluded; it
 is printed separately), when dask and distributed are installed.
@@ -20,16 +20,17 @@ import tempfile
 import time
 from pathlib import Path
 
-from forcelfd import load_demonstrations, sweep
+from forcelfd import load_demonstrations
 from forcelfd.experiments import EXPERIMENTS, VARIANTS
+from forcelfd.grids import grid
 from forcelfd.paths import repo_root
-from forcelfd.sweep import grid, notebook_sweep
+from forcelfd.sweep import notebook_sweep
 
 GRID = {"tolerance": [0.005, 0.01], "n_time_groups": [None, 20]}
 
 
 def _clear_cache() -> None:
-    sweep._SIMPLIFY_CACHE.clear()
+    """Nothing to clear: every grid() call memoises key points in its own fresh KeypointCache."""
 
 
 def _cold(scheduler: str | None) -> None:

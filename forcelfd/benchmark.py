@@ -326,7 +326,7 @@ def summary_markdown(summary: pd.DataFrame, metrics: Sequence[str] = ("rmse_eucl
 
 def write_benchmark(out: str | Path, folds: pd.DataFrame, summary: pd.DataFrame | None = None) -> list[Path]:
     """Write ``folds.csv``, ``summary.csv`` and ``summary.md`` into the folder ``out`` (atomically each)."""
-    from ._atomic import atomic_write
+    from .atomic import atomic_write
 
     out = Path(out)
     if out.exists() and not out.is_dir():

@@ -143,7 +143,7 @@ def _learner_names() -> tuple[str, ...]:
 
 
 def _write_csv(df, path: str | Path, float_format: str = "%.6g") -> None:
-    from ._atomic import atomic_write
+    from .atomic import atomic_write
 
     with atomic_write(path, "w", newline="", encoding="utf-8") as fh:
         df.to_csv(fh, index=False, float_format=float_format)
@@ -281,7 +281,7 @@ def cmd_experiments(args) -> int:
     cols = ["experiment", "variant", "title", "test_keypoints", "n_states", "rmse_mm", "paper_rmse_mm",
             "reduction_pct", "paper_reduction_pct"]
     table = markdown_table(df[cols])
-    from ._atomic import atomic_write
+    from .atomic import atomic_write
 
     with atomic_write(out / "experiments.md", "w", encoding="utf-8") as fh:
         fh.write(table + "\n")

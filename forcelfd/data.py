@@ -54,8 +54,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import _json
-from ._atomic import atomic_write
+from . import jsonio
+from .atomic import atomic_write
 from .errors import ForceLfDError
 
 __all__ = [
@@ -436,7 +436,7 @@ def load_metadata(folder: str | os.PathLike[str]) -> DatasetMetadata:
             f"{path}: metadata.json is missing (every dataset folder needs one, see data/raw/README.md)"
         )
     try:
-        d = _json.loads(path.read_text(encoding="utf-8-sig"), str(path))  # -sig: Windows editors' byte-order mark
+        d = jsonio.loads(path.read_text(encoding="utf-8-sig"), str(path))  # -sig: Windows editors' byte-order mark
     except UnicodeDecodeError:
         raise ForceLfDError(f"{path}: not a UTF-8 text file") from None
     except json.JSONDecodeError as exc:

@@ -13,7 +13,7 @@ The rules:
   name replaces the trial;
 * a **folder** output must not be an input folder nor lie below one, and must not hold an input file (the
   command writes files with fixed names into it);
-* the output must be something :func:`forcelfd._atomic.atomic_write` can write (not empty, not a path that
+* the output must be something :func:`forcelfd.atomic.atomic_write` can write (not empty, not a path that
   ends with ``/`` for a file, not a folder for a file or a file for a folder, not a block device or socket),
   and the nearest existing folder above it must be writable, so that a long run (``bench``) does not fail
   only at the end.
@@ -25,7 +25,7 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from ._atomic import output_target
+from .atomic import output_target
 from .errors import ForceLfDError
 
 __all__ = ["check_inputs", "check_output"]

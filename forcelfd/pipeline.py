@@ -24,12 +24,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import _json, hmm
-from ._atomic import atomic_write
+from . import hmm, jsonio
+from .atomic import atomic_write
 from .cache import KeypointCache
 from .codebook import DECODE_MODES, Codebook
 from .data import MAGNITUDES, Demonstration, _brief, _finite_number
-from .errors import ForceLfDError
+from .errors import ForceLfDError, strict_keywords
 from .learner import TrajectoryLearner, blend_start, check_start
 from .observations import default_n_time_groups, digital_sequence, time_symbols
 from .preprocess import PreprocessConfig, ensure_preprocessed, preprocess
@@ -78,6 +78,7 @@ def _is_count(v: object, high: int) -> bool:
     return not isinstance(v, bool) and isinstance(v, int | np.integer) and 1 <= v <= high
 
 
+@strict_keywords
 @dataclass(frozen=True)
 class PipelineConfig:
     """Every parameter of the method (JSON round trip: :meth:`to_json` / :meth:`from_json`).
@@ -275,7 +276,7 @@ class PipelineConfig:
             except UnicodeDecodeError:
                 raise ForceLfDError(f"{path}: not a UTF-8 text file") from None
         try:
-            d = _json.loads(text, where)
+            d = jsonio.loads(text, where)
         except json.JSONDecodeError as exc:
             raise ForceLfDError(f"{where}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
         try:
@@ -751,6 +752,8 @@ class ForceLfD(TrajectoryLearner):
             model, another format version, a checksum mismatch, a header key missing, or contents that do not
             form a valid model (an invalid configuration, arrays that disagree with each other).
         """
+        if not isinstance(path, str | os.PathLike) or not str(path):
+            raise ForceLfDError(f"ForceLfD.load: expected the path of a model file, got {path!r}")
         path = Path(path)
         if not path.is_file():
             raise ForceLfDError(f"{path}: model file not found")
@@ -764,7 +767,7 @@ class ForceLfD(TrajectoryLearner):
                                 "written by 'forcelfd train' or ForceLfD.save)")
         try:
             with np.load(path, allow_pickle=False) as z:
-                header = _json.loads(bytes(z["header"]).decode(), str(path))
+                header = jsonio.loads(bytes(z["header"]).decode(), str(path))
                 arrays = {k: z[k] for k in z.files if k != "header"}
         except Exception as exc:  # zipfile/np/json errors of a damaged file: one clear message
             raise ForceLfDError(f"{path}: not a readable forcelfd model file ({type(exc).__name__}: {exc})") from None

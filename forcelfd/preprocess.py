@@ -22,7 +22,7 @@ import numpy as np
 from scipy.ndimage import uniform_filter1d
 
 from .data import MAGNITUDES, Demonstration, RigidTransform, _brief, _finite_number
-from .errors import ForceLfDError
+from .errors import ForceLfDError, strict_keywords
 
 __all__ = [
     "MAX_DURATION_S",
@@ -48,6 +48,7 @@ MAX_SAMPLE_COUNT = 1_000_000_000
 MAX_DURATION_S = 86_400.0
 
 
+@strict_keywords
 @dataclass(frozen=True)
 class PreprocessConfig:
     """Parameters of :func:`preprocess`.

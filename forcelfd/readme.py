@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._atomic import atomic_write
+from .atomic import atomic_write
 from .errors import ForceLfDError
 
 __all__ = ["benchmark_section", "update_from_records", "update_section"]

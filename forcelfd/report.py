@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._atomic import atomic_write
+from .atomic import atomic_write
+from .jsonio import jsonable
 
 __all__ = ["markdown_table", "write_record", "read_records", "save_figure"]
 
@@ -30,25 +31,11 @@ def markdown_table(df: pd.DataFrame, digits: int = 3) -> str:
     return "\n".join([head, rule, *rows])
 
 
-def _jsonable(v: object) -> object:
-    if isinstance(v, np.integer):
-        return int(v)
-    if isinstance(v, np.floating):
-        return float(v)
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    if isinstance(v, Mapping):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    return v
-
-
 def write_record(path: str | os.PathLike[str], record: Mapping) -> Path:
     """Write a notebook's key numbers as JSON (atomically), so sweeps and the summary read numbers, not pixels."""
     path = Path(path)
     with atomic_write(path, "w", encoding="utf-8") as fh:
-        json.dump(_jsonable(record), fh, indent=2, sort_keys=True)
+        json.dump(jsonable(record), fh, indent=2, sort_keys=True)
         fh.write("\n")
     return path
 

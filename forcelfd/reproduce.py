@@ -61,25 +61,6 @@ def _matches(name: str, pattern: str) -> bool:
     return pattern in name
 
 
-def _source_cell_index(executed: Path, index: int) -> int:
-    """The index in the source notebook of cell ``index`` of its executed copy ``executed``.
-
-    papermill inserts an ``injected-parameters`` cell after the ``parameters`` cell when it is given
-    parameters; cells after it are one further down in the executed copy than in the source.  (The markdown
-    cells papermill adds to the saved copy to mark the error are not counted: ``index`` predates them.)
-    """
-    try:
-        import nbformat
-
-        cells = nbformat.read(str(executed), as_version=4).cells
-    except Exception:  # the copy is unreadable: report papermill's index unchanged
-        return index
-    tags = [c.get("metadata", {}).get("tags", []) for c in cells]
-    tags = [t for t in tags if "papermill-error-cell-tag" not in t]
-    injected = [i for i, t in enumerate(tags) if "injected-parameters" in t]
-    return index - sum(1 for i in injected if i < index)
-
-
 def reproduce(
     out: str | os.PathLike[str] | None = None,
     only: str | None = None,
@@ -112,9 +93,9 @@ def reproduce(
     ForceLfDError
         Naming the notebook and the cell that failed, with the error.
     """
-    import papermill as pm
-    from papermill.exceptions import PapermillExecutionError
     from tqdm.auto import tqdm
+
+    from .notebook_runner import execute_notebook
 
     out_dir = Path(out) if out else repo_root() / "_build" / "notebooks"
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -124,18 +105,7 @@ def reproduce(
     for nb in bar:
         bar.set_postfix_str(nb.name)
         t0 = time.perf_counter()
-        try:
-            pm.execute_notebook(
-                str(nb), str(out_dir / nb.name), parameters=dict(parameters or {}), cwd=str(nb.parent),
-                progress_bar=False, kernel_name=kernel_name,
-            )
-        except PapermillExecutionError as exc:
-            raise ForceLfDError(
-                f"{nb.name}: cell {_source_cell_index(out_dir / nb.name, exc.cell_index)} (0-based, as in the "
-                f"source notebook and nbval; execution count {exc.exec_count}) failed: "
-                f"{exc.ename}: {str(exc.evalue).splitlines()[0] if exc.evalue else ''} "
-                f"(executed copy: {out_dir / nb.name})"
-            ) from None
+        execute_notebook(nb, out_dir / nb.name, parameters, kernel_name=kernel_name)
         done.append((nb.name, time.perf_counter() - t0))
     summary = None
     src = processed_dir("10_summary")

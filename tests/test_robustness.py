@@ -33,7 +33,7 @@ from hypothesis import strategies as st
 
 from conftest import HEADER, RAW, synthetic_csv, write_folder
 from forcelfd import ForceLfD, ForceLfDError, PipelineConfig, PreprocessConfig, hmm, load_demonstrations
-from forcelfd._atomic import atomic_write
+from forcelfd.atomic import atomic_write
 from forcelfd.cli import main
 from forcelfd.data import load_metadata, read_trial_csv
 
@@ -905,7 +905,7 @@ def test_viterbi_state_with_no_way_out():
 @pytest.mark.parametrize("limit", [100, 1000, 100_000])
 def test_deep_nesting_refused_whatever_the_recursion_limit(tmp_path, limit):
     """The depth check does not depend on the interpreter's recursion limit (other libraries change it)."""
-    from forcelfd import _json
+    from forcelfd import jsonio
     from forcelfd.pipeline import PipelineConfig
 
     config = tmp_path / "config.json"
@@ -917,8 +917,8 @@ def test_deep_nesting_refused_whatever_the_recursion_limit(tmp_path, limit):
             PipelineConfig.from_json(config)
     finally:
         sys.setrecursionlimit(old)
-    assert _json.nesting_depth('{"a": "[[[[", "b": [{"c": "\\"]]"}]}') == 3  # brackets in strings ignored
-    assert _json.loads('{"a": [1, {"b": 2}]}', "x") == {"a": [1, {"b": 2}]}
+    assert jsonio.nesting_depth('{"a": "[[[[", "b": [{"c": "\\"]]"}]}') == 3  # brackets in strings ignored
+    assert jsonio.loads('{"a": [1, {"b": 2}]}', "x") == {"a": [1, {"b": 2}]}
 
 
 # ------------------------------------------------------------------------------- issue 13: bounds and misreads
@@ -1042,7 +1042,7 @@ def test_pseudo_count_at_the_bound_keeps_rows_normalised():
 def test_grid_is_counted_before_it_is_built(tmp_path, capsys):
     import time
 
-    from forcelfd.sweep import MAX_GRID_RUNS, expand_grid
+    from forcelfd.grids import MAX_GRID_RUNS, expand_grid
 
     big = {"tolerance": [0.01] * 1000, "n_time_groups": list(range(1, 1001)), "pseudo_emissions": [0.1] * 1000}
     t0 = time.perf_counter()

@@ -18,19 +18,11 @@ import pytest
 from forcelfd import ForceLfDError, PipelineConfig
 from forcelfd.cli import main
 from forcelfd.experiments import evaluate
-from forcelfd.sweep import (
-    expand_grid,
-    grid,
-    main_sweep,
-    notebook_parameters,
-    notebook_sweep,
-    oat_summary,
-    one_at_a_time,
-    parameter_effects,
-    plot_heatmap,
-    plot_oat,
-    run_name,
-)
+from forcelfd.grids import expand_grid, grid, one_at_a_time
+from forcelfd.notebook_runner import notebook_parameters
+from forcelfd.sensitivity import oat_summary, parameter_effects
+from forcelfd.sensitivity_plots import plot_heatmap, plot_oat
+from forcelfd.sweep import main_sweep, notebook_sweep, run_name
 
 REPO = Path(__file__).resolve().parent.parent
 NB03 = REPO / "notebooks" / "03_keypoint_simplification.ipynb"  # a cheap repository notebook (~10 s a run)
@@ -333,7 +325,7 @@ def test_notebook_sweep_on_dask_cluster(tiny_notebook, tmp_path, capsys):
 
 def test_unreachable_scheduler_is_a_clear_error(raw_demos, monkeypatch):
     pytest.importorskip("distributed", reason="dask[distributed] is not installed")
-    monkeypatch.setattr("forcelfd.sweep.DASK_CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr("forcelfd.parallel.DASK_CONNECT_TIMEOUT", "1s")
     with pytest.raises(ForceLfDError, match="cannot connect to the Dask scheduler tcp://127.0.0.1:9"):
         grid(raw_demos[:3], {"tolerance": [0.01]}, base=MOTION, scheduler="tcp://127.0.0.1:9")
 

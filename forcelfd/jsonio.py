@@ -1,4 +1,5 @@
-"""JSON reading with a bound on nesting depth, for every file the user gives us.
+"""JSON helpers: reading with a bound on nesting depth (every file the user gives us), and
+:func:`jsonable`, the one conversion of NumPy values and containers to JSON types (records, sweeps, models).
 
 Python's parser gives up on deep nesting with ``RecursionError`` only when the depth exceeds the
 interpreter's current recursion limit, which other libraries may raise; a file nested thousands of levels
@@ -15,7 +16,7 @@ import numpy as np
 
 from .errors import ForceLfDError
 
-__all__ = ["MAX_DEPTH", "loads"]
+__all__ = ["MAX_DEPTH", "jsonable", "loads", "nesting_depth"]
 
 #: Deepest nesting of lists and objects accepted (forcelfd's own files nest at most 4 levels).
 MAX_DEPTH = 64
@@ -58,3 +59,22 @@ def loads(text: str, source: str) -> object:
         return json.loads(text)
     except RecursionError:  # only if the interpreter's recursion limit is below MAX_DEPTH
         raise ForceLfDError(f"{source}: cannot read the JSON: it is nested too deeply") from None
+
+
+def jsonable(v: object) -> object:
+    """``v`` with NumPy scalars and arrays, tuples and mappings turned into JSON types (recursively)."""
+    from collections.abc import Mapping
+
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, Mapping):
+        return {str(k): jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [jsonable(x) for x in v]
+    return v
