@@ -43,7 +43,13 @@ import numpy as np
 from .data import MAGNITUDES, magnitude_of
 from .errors import ForceLfDError
 
-__all__ = ["MAX_ABS_VALUE", "validate_saved_model"]
+__all__ = ["ARRAYS", "HEADER_KEYS", "MAX_ABS_VALUE", "MODEL_FORMAT", "MODEL_FORMAT_VERSION", "checksum",
+           "read_model_file", "validate_saved_model", "write_model_file"]
+
+MODEL_FORMAT = "forcelfd-model"
+MODEL_FORMAT_VERSION = 1
+#: Header keys of a version-1 model file (besides format, format_version, forcelfd_version and checksum).
+HEADER_KEYS = frozenset({"config", "columns", "scaler", "n_time_groups", "train_duration", "train_labels"})
 
 _ARRAYS = ("codes", "counts", "centroids", "train_states", "train_observations", "sequence_lengths",
            "sample_counts")
@@ -278,3 +284,95 @@ def validate_saved_model(header: Mapping, arrays: Mapping[str, np.ndarray], path
         raise ForceLfDError(f"{where}: array 'centroids' row {i}, column {columns[j]} is {centroids[i, j]:g}, "
                             f"outside its codebook cell {int(codes[i, j])} "
                             f"[{lo_u[i, j] * high[j]:.6g}, {hi_u[i, j] * high[j]:.6g}]")
+
+
+#: The arrays of a version-1 model file.
+ARRAYS = frozenset(_ARRAYS)
+
+
+def checksum(header: Mapping, arrays: Mapping[str, np.ndarray]) -> str:
+    """SHA-256 over the header (sorted JSON, without ``checksum``) and every array's name, dtype, shape and bytes."""
+    import hashlib
+    import json
+
+    h = hashlib.sha256(json.dumps(header, sort_keys=True).encode())
+    for k in sorted(arrays):
+        a = np.ascontiguousarray(arrays[k])
+        h.update(k.encode() + str(a.dtype).encode() + str(a.shape).encode() + a.tobytes())
+    return h.hexdigest()
+
+
+def write_model_file(path: str | os.PathLike[str], header: Mapping, arrays: Mapping[str, np.ndarray]):
+    """Write a model file: ``header`` (JSON, its checksum added) and ``arrays`` in one ``.npz``, atomically.
+
+    Returns
+    -------
+    Path
+    """
+    import io
+    import json
+    from pathlib import Path
+
+    from .atomic import atomic_write
+
+    header = {**header, "checksum": checksum(header, arrays)}
+    buf = io.BytesIO()
+    np.savez_compressed(buf, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
+    path = Path(path)
+    with atomic_write(path, "wb") as fh:
+        fh.write(buf.getvalue())
+    return path
+
+
+def read_model_file(path: str | os.PathLike[str]):
+    """Read and verify a model file: ``(header, arrays, path)`` with the checksum checked and every value
+    validated (:func:`validate_saved_model`).
+
+    Raises
+    ------
+    ForceLfDError
+        Naming the file: not a path, missing, not a readable ``.npz`` (truncated, corrupted, pickled), not a
+        forcelfd model, another format version, a checksum mismatch, a header key missing, or contents that do
+        not form a valid model.
+    """
+    from pathlib import Path
+
+    from . import jsonio
+
+    if not isinstance(path, str | os.PathLike) or not str(path):
+        raise ForceLfDError(f"ForceLfD.load: expected the path of a model file, got {path!r}")
+    path = Path(path)
+    if not path.is_file():
+        raise ForceLfDError(f"{path}: model file not found")
+    try:
+        with path.open("rb") as fh:
+            magic = fh.read(4)
+    except OSError as exc:
+        raise ForceLfDError(f"{path}: cannot read the model file ({exc.strerror or exc})") from None
+    if magic != b"PK\x03\x04":  # every .npz is a zip archive; numpy would call anything else "pickled data"
+        raise ForceLfDError(f"{path}: not a readable forcelfd model file (not an .npz archive; model files are "
+                            "written by 'forcelfd train' or ForceLfD.save)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            header = jsonio.loads(bytes(z["header"]).decode(), str(path))
+            arrays = {k: z[k] for k in z.files if k != "header"}
+    except Exception as exc:  # zipfile/np/json errors of a damaged file: one clear message
+        raise ForceLfDError(f"{path}: not a readable forcelfd model file ({type(exc).__name__}: {exc})") from None
+    if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
+        raise ForceLfDError(f"{path}: not a forcelfd model file")
+    if header.get("format_version") != MODEL_FORMAT_VERSION:
+        raise ForceLfDError(
+            f"{path}: model format version {header.get('format_version')!r}; this forcelfd reads "
+            f"version {MODEL_FORMAT_VERSION} (retrain the model)"
+        )
+    signed = header.pop("checksum", None)
+    if set(arrays) != ARRAYS or signed != checksum(header, arrays):
+        raise ForceLfDError(f"{path}: checksum mismatch: the model file is corrupted or was modified")
+    missing = sorted(HEADER_KEYS - set(header))
+    if missing:
+        raise ForceLfDError(
+            f"{path}: the model header lacks key(s) {', '.join(missing)} (written by an incompatible forcelfd "
+            "build; retrain the model)"
+        )
+    validate_saved_model(header, arrays, path)  # shapes, dtypes, ranges and consistency, named with the file
+    return header, arrays, path

@@ -7,13 +7,12 @@
 >>> traj = model.generate(n_points=53)            # §3.5's uniform "digital" observation sequence
 
 :class:`PipelineConfig` holds every parameter and round-trips to JSON; :meth:`ForceLfD.save` writes a
-versioned, checksummed ``.npz`` model file that :meth:`ForceLfD.load` reads without pickle.
+versioned, checksummed ``.npz`` model file that :meth:`ForceLfD.load` reads without pickle (the file format
+and its validation are :mod:`forcelfd.model_io`).
 """
 
 from __future__ import annotations
 
-import hashlib
-import io
 import json
 import os
 import time
@@ -24,13 +23,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import hmm, jsonio
+from . import hmm, jsonio, model_io
 from .atomic import atomic_write
 from .cache import KeypointCache
 from .codebook import DECODE_MODES, Codebook
 from .data import MAGNITUDES, Demonstration, _brief, _finite_number
 from .errors import ForceLfDError, strict_keywords
 from .learner import TrajectoryLearner, blend_start, check_start
+from .model_io import MODEL_FORMAT_VERSION, read_model_file, write_model_file
 from .observations import default_n_time_groups, digital_sequence, time_symbols
 from .preprocess import PreprocessConfig, ensure_preprocessed, preprocess
 from .scaling import MagnitudeScaler
@@ -39,10 +39,6 @@ from .simplify import simplify
 __all__ = ["PipelineConfig", "ForceLfD", "KeyPoints", "MODEL_FORMAT_VERSION", "MAX_RESOLUTION", "MAX_TIME_GROUPS",
            "MAX_TOLERANCE", "MAX_WEIGHT", "MAX_PSEUDO_COUNT"]
 
-MODEL_FORMAT = "forcelfd-model"
-MODEL_FORMAT_VERSION = 1
-# Header keys of a version-1 model file (besides format, format_version, forcelfd_version and checksum).
-_HEADER_KEYS = frozenset({"config", "columns", "scaler", "n_time_groups", "train_duration", "train_labels"})
 SIMPLIFIERS = ("douglas-peucker", "visvalingam-whyatt")
 START_MODES = ("empirical", "matlab")
 
@@ -694,14 +690,6 @@ class ForceLfD(TrajectoryLearner):
             "sample_counts": np.asarray(self.sample_counts_, dtype=np.int64),
         }
 
-    @staticmethod
-    def _checksum(header: Mapping, arrays: Mapping[str, np.ndarray]) -> str:
-        h = hashlib.sha256(json.dumps(header, sort_keys=True).encode())
-        for k in sorted(arrays):
-            a = np.ascontiguousarray(arrays[k])
-            h.update(k.encode() + str(a.dtype).encode() + str(a.shape).encode() + a.tobytes())
-        return h.hexdigest()
-
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the fitted model to a versioned, checksummed ``.npz`` file (atomically; no pickle).
 
@@ -712,8 +700,8 @@ class ForceLfD(TrajectoryLearner):
         from . import __version__
 
         header = {
-            "format": MODEL_FORMAT,
-            "format_version": MODEL_FORMAT_VERSION,
+            "format": model_io.MODEL_FORMAT,
+            "format_version": model_io.MODEL_FORMAT_VERSION,
             "forcelfd_version": __version__,
             "config": self.config.to_dict(),
             "columns": list(self.columns_),
@@ -722,14 +710,7 @@ class ForceLfD(TrajectoryLearner):
             "train_duration": self.train_duration_,
             "train_labels": list(self.train_labels_),
         }
-        arrays = self._arrays()
-        header["checksum"] = self._checksum(header, arrays)
-        buf = io.BytesIO()
-        np.savez_compressed(buf, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
-        path = Path(path)
-        with atomic_write(path, "wb") as fh:
-            fh.write(buf.getvalue())
-        return path
+        return write_model_file(path, header, self._arrays())
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> ForceLfD:
@@ -752,46 +733,7 @@ class ForceLfD(TrajectoryLearner):
             model, another format version, a checksum mismatch, a header key missing, or contents that do not
             form a valid model (an invalid configuration, arrays that disagree with each other).
         """
-        if not isinstance(path, str | os.PathLike) or not str(path):
-            raise ForceLfDError(f"ForceLfD.load: expected the path of a model file, got {path!r}")
-        path = Path(path)
-        if not path.is_file():
-            raise ForceLfDError(f"{path}: model file not found")
-        try:
-            with path.open("rb") as fh:
-                magic = fh.read(4)
-        except OSError as exc:
-            raise ForceLfDError(f"{path}: cannot read the model file ({exc.strerror or exc})") from None
-        if magic != b"PK\x03\x04":  # every .npz is a zip archive; numpy would call anything else "pickled data"
-            raise ForceLfDError(f"{path}: not a readable forcelfd model file (not an .npz archive; model files are "
-                                "written by 'forcelfd train' or ForceLfD.save)")
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                header = jsonio.loads(bytes(z["header"]).decode(), str(path))
-                arrays = {k: z[k] for k in z.files if k != "header"}
-        except Exception as exc:  # zipfile/np/json errors of a damaged file: one clear message
-            raise ForceLfDError(f"{path}: not a readable forcelfd model file ({type(exc).__name__}: {exc})") from None
-        if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
-            raise ForceLfDError(f"{path}: not a forcelfd model file")
-        if header.get("format_version") != MODEL_FORMAT_VERSION:
-            raise ForceLfDError(
-                f"{path}: model format version {header.get('format_version')!r}; this forcelfd reads "
-                f"version {MODEL_FORMAT_VERSION} (retrain the model)"
-            )
-        checksum = header.pop("checksum", None)
-        expected = {"codes", "counts", "centroids", "train_states", "train_observations", "sequence_lengths",
-                    "sample_counts"}
-        if set(arrays) != expected or checksum != cls._checksum(header, arrays):
-            raise ForceLfDError(f"{path}: checksum mismatch: the model file is corrupted or was modified")
-        missing = sorted(_HEADER_KEYS - set(header))
-        if missing:
-            raise ForceLfDError(
-                f"{path}: the model header lacks key(s) {', '.join(missing)} (written by an incompatible forcelfd "
-                "build; retrain the model)"
-            )
-        from .model_io import validate_saved_model  # shapes, dtypes, ranges and consistency, named with the file
-
-        validate_saved_model(header, arrays, path)
+        header, arrays, path = read_model_file(path)
         try:
             return cls._from_saved(header, arrays, path)
         except ForceLfDError as exc:

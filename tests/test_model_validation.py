@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import synthetic_csv, write_folder
-from forcelfd import ForceLfD, ForceLfDError, load_demonstrations
+from forcelfd import ForceLfD, ForceLfDError, load_demonstrations, model_io
 from forcelfd.cli import main
 
 
@@ -41,7 +41,7 @@ def _read(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
 def _write_signed(path: Path, header: dict, arrays: dict[str, np.ndarray]) -> Path:
     """Write a model file whose checksum matches its (possibly edited) contents."""
     header = dict(header)
-    header["checksum"] = ForceLfD._checksum(header, arrays)
+    header["checksum"] = model_io.checksum(header, arrays)
     buf = io.BytesIO()
     np.savez_compressed(buf, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
     path.write_bytes(buf.getvalue())
