@@ -497,7 +497,7 @@ class Explorer:
 
     def _load(self, state: ExplorerState) -> _Dataset:
         from .benchmark import LASA_CONFIG
-        from .data import load_demonstrations
+        from .dataset_io import load_demonstrations
         from .preprocess import PreprocessConfig, ensure_preprocessed
 
         key = self._dataset_key(state)
@@ -878,8 +878,9 @@ def _html_table(df: pd.DataFrame, digits: int = 3) -> str:
             return "" if not math.isfinite(v) else f"{v:.{digits}g}" if abs(v) >= 1000 else f"{v:.{digits}f}"
         return "" if v is None else str(v)
 
-    head = "".join(f"<th style='text-align:left;padding:1px 8px'>{c}</th>" for c in df.columns)
-    body = "".join("<tr>" + "".join(f"<td style='padding:1px 8px'>{cell(v)}</td>" for v in r) + "</tr>"
+    head = "".join(f"<th style='text-align:left;padding:1px 8px;white-space:nowrap'>{c}</th>" for c in df.columns)
+    body = "".join("<tr>" + "".join(f"<td style='padding:1px 8px;white-space:nowrap'>{cell(v)}</td>" for v in r)
+                   + "</tr>"
                    for r in df.itertuples(index=False))
     return f"<table style='border-collapse:collapse;font-size:12px'><tr>{head}</tr>{body}</table>"
 
@@ -923,37 +924,40 @@ class ExplorerUI:
         self._is_hmm: dict[str, bool] = {}
         s = explorer.state
         wide = {"description_width": "110px"}
-        lay = w.Layout(width="330px")
+
+        def lay() -> w.Layout:  # one Layout per widget: hiding one must not hide the others
+            return w.Layout(width="330px")
+
         c: dict[str, w.Widget] = {}
         c["dataset"] = w.Dropdown(options=[(f"{k} — {v}", k) for k, v in DATASETS.items()], value=s.dataset,
                                   description="dataset", style=wide, layout=w.Layout(width="560px"))
         c["lasa_shape"] = w.Dropdown(options=lasa_shapes(include_multi=True), value=s.lasa_shape,
-                                     description="LASA shape", style=wide, layout=lay)
+                                     description="LASA shape", style=wide, layout=lay())
         c["folder"] = w.Text(value=s.folder, placeholder="/path/to/recordings (CSVs + metadata.json)",
                              description="folder", style=wide, layout=w.Layout(width="460px"),
                              continuous_update=False)
         self.load_button = w.Button(description="load folder", icon="folder-open", layout=w.Layout(width="120px"))
-        c["magnitudes"] = w.Dropdown(description="features", style=wide, layout=lay)
+        c["magnitudes"] = w.Dropdown(description="features", style=wide, layout=lay())
         c["learner"] = w.Dropdown(options=list(names()), value=s.learner, description="learner", style=wide,
-                                  layout=lay)
+                                  layout=lay())
         c["variant"] = w.Dropdown(options=[("the learner's own", "")] + [(v, v) for v in VARIANTS],
-                                  value=s.variant, description="HMM variant", style=wide, layout=lay)
+                                  value=s.variant, description="HMM variant", style=wide, layout=lay())
         c["given"] = w.ToggleButtons(options=list(GIVEN), value=s.given, description="given",
-                                     style={**wide, "button_width": "110px"})
+                                     style={**wide, "button_width": "130px"})
         lo, hi = TOLERANCE_RANGE
         c["tolerance"] = w.FloatLogSlider(value=s.tolerance, base=10, min=math.log10(lo), max=math.log10(hi),
-                                          step=0.05, readout_format=".4g", description="DP tolerance",
+                                          step=0.05, readout_format=".4", description="DP tolerance",
                                           continuous_update=False, style=wide, layout=w.Layout(width="460px"))
         c["n_time_groups"] = w.IntSlider(value=s.n_time_groups or 0, min=0, max=200, description="time groups",
                                          continuous_update=False, style=wide, layout=w.Layout(width="460px"),
                                          tooltip="0: the authors' rule, round(0.8 x shortest simplified sequence)")
-        c["test"] = w.Dropdown(description="held-out trial", style=wide, layout=lay)
+        c["test"] = w.Dropdown(description="held-out trial", style=wide, layout=lay())
         res_rows, weight_rows = [], []
         for m in MAGNITUDES:
             c[f"resolution.{m}"] = w.Text(value=format_resolution(s.resolution[m]), description=m, style=wide,
-                                          layout=lay, continuous_update=False)
+                                          layout=lay(), continuous_update=False)
             c[f"weights.{m}"] = w.FloatLogSlider(value=s.weights[m], base=10, min=-1, max=1, step=0.05,
-                                                 readout_format=".3g", description=m, continuous_update=False,
+                                                 readout_format=".3", description=m, continuous_update=False,
                                                  style=wide, layout=w.Layout(width="400px"))
             res_rows.append(c[f"resolution.{m}"])
             weight_rows.append(c[f"weights.{m}"])
@@ -991,10 +995,10 @@ class ExplorerUI:
             advanced,
             w.HBox([self.bar, self.status]),
             self.image,
-            w.HBox([w.VBox([w.HTML("<b>key points kept on the held-out trial</b> (N-D Douglas–Peucker, the paper's "
-                                   "Fig. 3b)"), self.keypoints], layout=w.Layout(margin="0 24px 0 0")),
-                    w.VBox([w.HTML("<b>metrics</b> (forcelfd.metrics.trajectory_metrics, one engine fold)"),
-                            self.metrics])]),
+            w.HBox([w.VBox([w.HTML("<b>key points kept on the held-out trial</b><br>(N-D Douglas–Peucker, the "
+                                   "paper's Fig. 3b)"), self.keypoints], layout=w.Layout(margin="0 32px 8px 0")),
+                    w.VBox([w.HTML("<b>metrics</b><br>(forcelfd.metrics.trajectory_metrics, one engine fold)"),
+                            self.metrics])], layout=w.Layout(flex_flow="row wrap", overflow="visible")),
         ])
         self.widget.add_class("forcelfd-explorer")
         explorer.progress = self._progress

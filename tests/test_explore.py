@@ -228,11 +228,14 @@ def test_the_ui_wires_controls_to_updates(tmp_path):
     assert "needs a folder path" in ui.status.value and ex.state.dataset == "paper"
     ui.controls["folder"].value = str(tmp_path / "nowhere")
     assert "no such folder" in ui.status.value
+    layouts = [ctrl.layout for ctrl in ui.controls.values()]
+    assert len({id(lay) for lay in layouts}) == len(layouts)  # hiding one control never hides another
+    assert ui.controls["lasa_shape"].layout.display == "none" and ui.controls["learner"].layout.display != "none"
     ui.controls["dataset"].value = "lasa"
     assert ex.state.dataset == "lasa" and [v for _, v in ui.controls["magnitudes"].options] == [
         ("position",), ("position", "velocity")]
     assert ui.controls["test"].options[ex.result.paper_test_index][0].endswith("(paper test trial)")
-    assert np.isfinite(ui.last_seconds)
+    assert ui.controls["lasa_shape"].layout.display == "" and np.isfinite(ui.last_seconds)
 
 
 def test_every_dataset_is_described():
