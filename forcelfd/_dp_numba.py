@@ -24,38 +24,36 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["dp_mark", "load", "transpose"]
+__all__ = ["dp_mark", "load", "run", "transpose_into"]
 
 
 _BLOCK = 256  # points per block: the block's coordinates and sums stay in L1 (12 x 256 x 8 bytes = 24 KiB)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def transpose(x: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
-    """``x`` (n, d) as a C-contiguous (d, n) array, in cache-sized tiles."""
+def transpose_into(x: np.ndarray, xt: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Copy ``x`` (n, d) into ``xt`` (d, n, C-contiguous), in tiles of 512 rows (each read once from memory)."""
     n, d = x.shape
-    xt = np.empty((d, n))
-    for i0 in range(0, n, 1024):
-        i1 = min(i0 + 1024, n)
-        for i in range(i0, i1):
-            for k in range(d):
+    for i0 in range(0, n, 512):
+        i1 = min(i0 + 512, n)
+        for k in range(d):
+            for i in range(i0, i1):
                 xt[k, i] = x[i, k]
-    return xt
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def dp_mark(xt: np.ndarray, tol: float, keep: np.ndarray) -> int:  # pragma: no cover - compiled
+def dp_mark(xt: np.ndarray, tol: float, keep: np.ndarray, stack: np.ndarray) -> int:  # pragma: no cover - compiled
     """Mark the points Douglas–Peucker keeps in ``keep`` (bool, n_points; the end points already True).
 
     ``xt`` is the C-contiguous transpose (n_dims, n_points) of the float64 points, already rescaled (see
-    :func:`forcelfd.simplify._scale_for_range`); returns the number of distances computed (the work).
+    :func:`forcelfd.simplify._scale_for_range`); ``stack`` is int64 scratch of shape (n_points // 2 + 1, 2)
+    (the pending segments have disjoint interiors of at least one point).  Returns the number of point-to-line
+    distances computed (the work: the sum over the recursion of the segments' interior points).
     The interior of a segment is processed in blocks of ``_BLOCK`` points, dimension by dimension, so that
     the loops over the points of a block run in SIMD lanes while every point's sums still run over the
     dimensions in order.
     """
     d, n = xt.shape
-    # (start, end) of the pending segments: disjoint interiors of at least one point, so fewer than n // 2 + 1
-    stack = np.empty((n // 2 + 1, 2), dtype=np.int64)
     top = 0
     work = 0
     if n >= 3:
@@ -126,9 +124,22 @@ def dp_mark(xt: np.ndarray, tol: float, keep: np.ndarray) -> int:  # pragma: no 
     return work
 
 
-def load() -> object:
-    """The compiled kernel, compiled (or loaded from the cache) by one call on a tiny input."""
+def run(x: np.ndarray, tol: float, keep: np.ndarray) -> int:
+    """Douglas–Peucker on ``x`` (n, d) float64, already rescaled: marks ``keep``, returns the work.
+
+    The buffers are NumPy allocations (so :mod:`tracemalloc` sees them): the transpose (n·d·8 bytes) and the
+    stack (n·8 bytes).
+    """
+    n, d = x.shape
+    xt = np.empty((d, n))
+    transpose_into(x, xt)
+    stack = np.empty((n // 2 + 1, 2), dtype=np.int64)
+    return int(dp_mark(xt, tol, keep, stack))
+
+
+def load() -> None:
+    """Compile the kernel (or load it from numba's cache) by one call on a tiny input."""
     x = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
     keep = np.zeros(3, dtype=np.bool_)
-    dp_mark(transpose(x), 0.0, keep)
-    return dp_mark
+    keep[0] = keep[-1] = True
+    run(x, 0.0, keep)

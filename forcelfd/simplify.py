@@ -33,6 +33,7 @@ from __future__ import annotations
 import heapq
 import math
 import numbers
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -45,6 +46,7 @@ __all__ = [
     "DP_KERNEL_MIN_POINTS",
     "METHODS",
     "douglas_peucker",
+    "douglas_peucker_work",
     "dp_backends",
     "load_dp_kernel",
     "max_deviation",
@@ -196,13 +198,13 @@ def _scale_for_range(x: np.ndarray, small: float = _SMALL, big_limit: float = _B
 # ----------------------------------------------------------------------------------------------------------
 # the compiled kernel (loaded on demand)
 # ----------------------------------------------------------------------------------------------------------
-# None: not tried yet; False: numba is not installed (or failed to load); else (dp_mark, transpose)
-_KERNEL: tuple | bool | None = None
+# None: not tried yet; False: numba is not installed (or failed to load); else forcelfd._dp_numba.run
+_KERNEL: Callable[[np.ndarray, float, np.ndarray], int] | bool | None = None
 _KERNEL_ERROR = ""
 
 
-def _kernel(required: bool = False) -> tuple | None:
-    """The compiled kernel's (mark, transpose) functions, loading them on first use; None without numba."""
+def _kernel(required: bool = False) -> Callable[[np.ndarray, float, np.ndarray], int] | None:
+    """The compiled kernel (``run(x, tol, keep) -> work``), loading it on first use; None without numba."""
     global _KERNEL, _KERNEL_ERROR
     if _KERNEL is None:
         try:
@@ -211,7 +213,7 @@ def _kernel(required: bool = False) -> tuple | None:
             _KERNEL, _KERNEL_ERROR = False, f"{type(exc).__name__}: {exc}"
         else:
             _dp_numba.load()
-            _KERNEL = (_dp_numba.dp_mark, _dp_numba.transpose)
+            _KERNEL = _dp_numba.run
     if _KERNEL is False:
         if required:
             raise ForceLfDError(f"douglas_peucker: backend 'numba' needs numba ({_KERNEL_ERROR}); "
@@ -307,6 +309,23 @@ def douglas_peucker(points: ArrayLike, tolerance: float, *, backend: str = "auto
     interior in blocks of points computed in SIMD lanes, with the same arithmetic step by step (module
     docstring of ``forcelfd._dp_numba``); on a transposed copy of the points (memory: the input once more).
     """
+    keep, _ = _douglas_peucker(points, tolerance, backend)
+    return np.flatnonzero(keep).astype(np.int64, copy=False)
+
+
+def douglas_peucker_work(points: ArrayLike, tolerance: float, *, backend: str = "auto") -> int:
+    """The number of point-to-line distances :func:`douglas_peucker` computes on ``points`` (its work).
+
+    The sum, over every segment the recursion examines, of the segment's interior points: ``n_points`` times
+    the mean number of recursion levels a point takes part in (about ``log2`` of the number of key points for
+    balanced splits, up to ``n_points / 2`` when every split peels off one point).  The same for both back-ends;
+    parameters as :func:`douglas_peucker`.
+    """
+    return _douglas_peucker(points, tolerance, backend)[1]
+
+
+def _douglas_peucker(points: ArrayLike, tolerance: float, backend: str) -> tuple[np.ndarray, int]:
+    """The kept-point mask (bool, n_points) and the work of :func:`douglas_peucker`."""
     if backend not in DP_BACKENDS:
         raise ForceLfDError(f"backend must be one of {', '.join(DP_BACKENDS)}; got {backend!r}")
     x = _as_points(points, "points")
@@ -316,7 +335,7 @@ def douglas_peucker(points: ArrayLike, tolerance: float, *, backend: str = "auto
     if backend == "numba" or backend == "auto" and (n >= DP_KERNEL_MIN_POINTS or callable(_KERNEL)):
         kernel = _kernel(required=backend == "numba")
     if n <= 2:
-        return np.arange(n, dtype=np.int64)
+        return np.ones(n, dtype=bool), 0
     scale = _scale_for_range(x)
     if scale != 1.0:
         x = x * scale  # exact; never scale the caller's array in place
@@ -324,17 +343,16 @@ def douglas_peucker(points: ArrayLike, tolerance: float, *, backend: str = "auto
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     if kernel is not None:
-        mark, transpose = kernel
-        mark(transpose(np.ascontiguousarray(x)), tol, keep)
-        return np.flatnonzero(keep).astype(np.int64, copy=False)
+        return keep, kernel(np.ascontiguousarray(x), tol, keep)
     xr = np.ascontiguousarray(x)  # row-major, for gathering end points (read only)
     # the column-major copy is handed over, so that it can be freed once re-packed
-    _dp_iterate(np.ascontiguousarray(x.T), xr, tol, keep)
-    return np.flatnonzero(keep).astype(np.int64, copy=False)
+    work = _dp_iterate(np.ascontiguousarray(x.T), xr, tol, keep)
+    return keep, work
 
 
-def _dp_iterate(xt: np.ndarray, xr: np.ndarray, tol: float, keep: np.ndarray) -> None:
-    """Level-synchronous Douglas–Peucker; marks the kept points in ``keep`` (n_points,).
+def _dp_iterate(xt: np.ndarray, xr: np.ndarray, tol: float, keep: np.ndarray) -> int:
+    """Level-synchronous Douglas–Peucker; marks the kept points in ``keep`` (n_points,), returns the work
+    (distances computed).
 
     ``xt`` is a column-major copy of the points, shape (n_dims, n_points) (read only; dropped once the
     working copy is re-packed), ``xr`` the same values row-major.
@@ -356,11 +374,13 @@ def _dp_iterate(xt: np.ndarray, xr: np.ndarray, tol: float, keep: np.ndarray) ->
     width = min(_CHUNK + _LONG, n)  # the widest piece computed at once
     ap_buf = np.empty((d, width))
     tmp_buf = np.empty((d, width))
+    n_dist = 0  # distances computed
     while s.size:
         cnt = e - s - 1  # interior points per segment, >= 1
         lo = int(start[0])
         span = int(start[-1] + cnt[-1]) - lo
         m = int(cnt.sum())
+        n_dist += m
         if m < _COMPACT_BELOW * span:
             cols = _concatenated_ranges(start, cnt)
             work = work.take(cols, axis=1)
@@ -400,7 +420,7 @@ def _dp_iterate(xt: np.ndarray, xr: np.ndarray, tol: float, keep: np.ndarray) ->
         dmax = np.maximum.reduceat(dist, bounds)[0::2]
         split = dmax > tol
         if not split.any():
-            break
+            return n_dist
         # first column attaining the maximum in each split segment (hits in retired columns come later)
         target = np.repeat(np.where(split, dmax, np.nan), run)
         hits = np.flatnonzero(dist == target)
@@ -419,6 +439,7 @@ def _dp_iterate(xt: np.ndarray, xr: np.ndarray, tol: float, keep: np.ndarray) ->
         start = _interleave(start[split], col + 1)[active]  # k's successor starts the right child's interior
         a_rows = _interleave(a_rows[split], xk)[active]
         b_rows = _interleave(xk, b_rows[split])[active]
+    return n_dist
 
 
 def _interleave(first: np.ndarray, second: np.ndarray) -> np.ndarray:

@@ -455,6 +455,33 @@ def test_kernel_accepts_any_layout_and_leaves_the_input_alone():
     assert douglas_peucker(wide, 1.0, backend="numba").tolist() == ref
 
 
+def ref_work(points: np.ndarray, tol: float) -> int:
+    """Interior points summed over the segments the classic recursion examines (plain loop, explicit stack)."""
+    pts = np.asarray(points, dtype=float).tolist()
+    work, stack = 0, [(0, len(pts) - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        work += j - i - 1
+        best, arg = -1.0, -1
+        for m in range(i + 1, j):
+            dm = ref_distance(pts[m], pts[i], pts[j])
+            if dm > best:
+                best, arg = dm, m
+        if best > tol:
+            stack += [(i, arg), (arg, j)]
+    return work
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@SETTINGS
+@given(x=st.one_of(int_points(), float_points()), tol=tolerances)
+def test_dp_work_counts_the_classic_recursion(x, tol, backend):
+    assume(not 0 < np.abs(x).max() < 2.0**-480)
+    assert S.douglas_peucker_work(x, tol, backend=backend) == ref_work(x, tol)
+
+
 def test_backend_choice(monkeypatch):
     x = np.random.default_rng(2).normal(size=(40, 3))
     want = douglas_peucker(x, 0.5, backend="numpy").tolist()
