@@ -49,6 +49,7 @@ __all__ = [
     "ExplorerFigure",
     "ExplorerUI",
     "draw",
+    "figure_data",
     "format_resolution",
     "keypoint_counts",
     "output_dir",
@@ -808,11 +809,17 @@ class ExplorerFigure:
             line.set_data(tr["x"], tr["y"])
         self.ref_lines[0].set_data(ref["x"], ref["y"])
         self.start.set_data(ref["x"][:1], ref["y"][:1])
-        self.gen_lines[0].set_data(gen["x"], gen["y"]) if gen is not None else self.gen_lines[0].set_data([], [])
+        if gen is not None:
+            self.gen_lines[0].set_data(gen["x"], gen["y"])
+        else:
+            self.gen_lines[0].set_data([], [])
         for k, col in enumerate(("z", "force"), start=1):
             ax, present = self.axes[k], col in ref
             self.missing[k - 1].set_visible(not present)
-            self.ref_lines[k].set_data(ref["tau"], ref[col]) if present else self.ref_lines[k].set_data([], [])
+            if present:
+                self.ref_lines[k].set_data(ref["tau"], ref[col])
+            else:
+                self.ref_lines[k].set_data([], [])
             if present and gen is not None and col in gen:
                 self.gen_lines[k].set_data(gen["tau"], gen[col])
             else:
