@@ -259,7 +259,7 @@ def _plot(driver) -> tuple[str, bytes]:
     return img.get_attribute("src") or "", img.screenshot_as_png
 
 
-def test_explorer_in_jupyterlab_with_chromium(jupyter, chrome):
+def test_explorer_in_jupyterlab_with_chromium(browser_tools, jupyter, chrome):  # tools checked before the server starts
     from selenium.webdriver.common.by import By
     from selenium.webdriver.common.keys import Keys
 
