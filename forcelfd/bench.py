@@ -12,16 +12,28 @@ peak memory where relevant, the issue's target and whether it is met).  The refe
     ``hmmlearn.hmm.CategoricalHMM.decode(..., algorithm="viterbi")`` given the same (dense) parameters; the
     log-probability must agree, and the path too up to ties between equally probable states (``"yes (tie)"``:
     forcelfd breaks ties to the smallest state index, hmmlearn to the largest).
+``NumPy path (forcelfd)``
+    the vectorised NumPy Douglas–Peucker (``backend="numpy"``, the tested reference) against the compiled kernel
+    at a million points, whose target is an absolute CPU budget; the kept indices must agree.  These rows also
+    give the physical floor: one streaming read of the input, timed in the same run, and how many times it ours
+    is (with the recursion's distances per point, :func:`forcelfd.simplify.douglas_peucker_work`).
+``saving on one dp-large call``
+    what loading the compiled kernel in a fresh process costs, against what it saves on one million-point call.
+``same grid, n_jobs=1``
+    ``forcelfd benchmark``'s full grid run with one worker, against two; the numbers must be bit-identical.
 ``target <x> s``
-    where the issue sets an absolute budget and there is nothing to compare with (a million points, a million
-    states, the end-to-end fit): the ratio is then budget / ours (> 1: within budget).
+    where the issue sets an absolute budget and there is nothing to compare with (a million states, the
+    end-to-end fit, an explorer update): the ratio is then budget / ours (> 1: within budget).
+
+At ``--quick`` sizes the ratios are shown but no target is judged (``met`` blank, and the table says so).
 
 When a reference library is missing the row says so (reference ``"rdp (not installed)"``, NaN seconds)
 instead of failing.  Times are the best of ``repeat`` runs of wall-clock time (:func:`time.perf_counter`;
 the slow references, rdp and hmmlearn, run once);
 the process CPU time of the same best run is reported too, since on a shared machine it is the better
-estimate of "seconds on one core".  Memory is the peak of :mod:`tracemalloc` (NumPy's allocations included)
-during one extra, untimed run, above what was allocated before it (the inputs).
+estimate of "seconds on one core" (for the benchmark grid it includes the worker processes).  Memory is the
+peak of :mod:`tracemalloc` (NumPy's allocations included) during one extra, untimed run, above what was
+allocated before it (the inputs).
 """
 
 from __future__ import annotations
@@ -87,10 +99,13 @@ class BenchRow:
     target : str
         The issue's target for this case.
     met : str
-        ``"yes"``, ``"no"`` or ``"-"`` (no target, reference unavailable, or quick sizes); for a time budget
-        ``"CPU only"`` when the CPU time is within it but the wall-clock time is not.
+        ``"yes"``, ``"no"`` or ``"-"`` (no target, reference unavailable); for a time budget ``"CPU only"``
+        when the CPU time is within it but the wall-clock time is not (a shared machine); ``""`` (blank) at the
+        quick sizes, where no target is judged.
     note : str
-        Details: log-probabilities, numbers of kept points and states, memory scaling.
+        Details: log-probabilities, numbers of kept points and states, memory scaling, physical floors.
+    sizes : str
+        ``"full"`` (the issue's sizes, where the targets apply) or ``"quick"``.
     """
 
     case: str
@@ -106,6 +121,7 @@ class BenchRow:
     target: str = ""
     met: str = "-"
     note: str = ""
+    sizes: str = "full"
 
 
 @dataclass(frozen=True)
@@ -303,15 +319,47 @@ def _n_symbols_for(m: int, sizes: Sizes) -> int:
 # ----------------------------------------------------------------------------------------------------------
 # cases
 # ----------------------------------------------------------------------------------------------------------
+def _read_pass_s(x: np.ndarray, repeat: int = 5) -> float:
+    """The physical floor of one pass over ``x``: the best wall time of a streaming read (``x.sum()``) [s]."""
+    best = math.inf
+    for _ in range(max(3, repeat)):
+        t0 = time.perf_counter()
+        x.sum()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _floor_note(x: np.ndarray, ours: float, floor: float, work: int) -> str:
+    n = x.shape[0]
+    return (f"floor: one read pass over the {x.nbytes / MIB:.1f} MiB input takes {floor * 1e3:.2f} ms here, ours is "
+            f"{ours / floor:.0f}x that; the recursion computes {work / n:.1f} point-to-line distances per point "
+            f"({ours / work * 1e9:.1f} ns each), so {work / n:.0f} passes of reading alone would take "
+            f"{floor * work / n * 1e3:.0f} ms")
+
+
+def _kernel_label() -> str:
+    from .simplify import load_dp_kernel
+
+    return "numba kernel" if load_dp_kernel() else "NumPy path (numba not installed)"
+
+
 def _dp_rdp(sizes: Sizes, noise: float, name: str) -> list[BenchRow]:
-    from .simplify import douglas_peucker
+    from .simplify import douglas_peucker, douglas_peucker_work
 
     n, d, tol = sizes.dp_rdp_points, sizes.dims, sizes.tolerance
     x = smooth_plus_noise(n, d, noise)
-    ours, ours_cpu, kept = _best_of(lambda: douglas_peucker(x, tol), sizes.repeat)
-    row = BenchRow(name, f"Douglas-Peucker, {n:,} x {d}, noise {noise:g}, tolerance {tol:g}", ours, ours_cpu,
-                   "rdp (not installed)", target="ratio >= 50, same kept indices",
-                   note=f"{kept.size:,} of {n:,} points kept")
+    label = _kernel_label()  # loads the kernel (its cost is the dp-kernel case's)
+    backend = "numba" if label == "numba kernel" else "numpy"
+    ours, ours_cpu, kept = _best_of(lambda: douglas_peucker(x, tol, backend=backend), sizes.repeat)
+    t_np, c_np, kept_np = _best_of(lambda: douglas_peucker(x, tol, backend="numpy"), sizes.repeat)
+    work = douglas_peucker_work(x, tol)
+    floor = _read_pass_s(x)
+    target = 150
+    row = BenchRow(name, f"Douglas-Peucker, {n:,} x {d}, noise {noise:g}, tolerance {tol:g} ({label})", ours,
+                   ours_cpu, "rdp (not installed)", target=f"ratio >= {target}, same kept indices",
+                   note=(f"{kept.size:,} of {n:,} points kept; {label}; NumPy path {t_np:.4f} s "
+                         f"(CPU {c_np:.4f} s, same indices: {np.array_equal(kept, kept_np)}); "
+                         + _floor_note(x, ours, floor, work)))
     version = _version("rdp")
     if version is None:
         return [row]
@@ -323,8 +371,10 @@ def _dp_rdp(sizes: Sizes, noise: float, name: str) -> list[BenchRow]:
     )
     row.reference, row.reference_s, row.ratio = f"rdp {version}", ref, _ratio(ref, ours)
     row.reference_cpu_s = ref_cpu
-    row.agree = "yes" if np.array_equal(np.flatnonzero(mask), kept) else "NO"
-    row.met = "yes" if row.ratio >= 50 and row.agree == "yes" else "no"
+    same = np.array_equal(np.flatnonzero(mask), kept) and np.array_equal(kept_np, kept)
+    row.agree = "yes" if same else "NO"
+    row.met = "yes" if row.ratio >= target and row.agree == "yes" else "no"
+    row.note += f"; NumPy path {_ratio(ref, t_np):.0f}x rdp"
     return [row]
 
 
@@ -338,37 +388,126 @@ def case_dp_rdp_deep(sizes: Sizes) -> list[BenchRow]:
     return _dp_rdp(sizes, 0.01, "dp-rdp-deep")
 
 
-def _dp_large(sizes: Sizes, noise: float, name: str) -> list[BenchRow]:
-    from .simplify import douglas_peucker, max_deviation
+#: Seconds of the NumPy path and of the kernel at the dp-large sizes, by noise (for the dp-kernel case).
+_DP_LARGE_TIMES: dict[float, tuple[float, float]] = {}
+
+
+def _dp_large(sizes: Sizes, noise: float, name: str, budget: float) -> list[BenchRow]:
+    from .simplify import douglas_peucker, douglas_peucker_work, max_deviation
 
     n, d, tol = sizes.dp_large_points, sizes.dims, sizes.tolerance
     x = smooth_plus_noise(n, d, noise)
-    ours, ours_cpu, kept = _best_of(lambda: douglas_peucker(x, tol), sizes.repeat)
+    label = _kernel_label()
+    backend = "numba" if label == "numba kernel" else "numpy"
+    ours, ours_cpu, kept = _best_of(lambda: douglas_peucker(x, tol, backend=backend), sizes.repeat)
     if max_deviation(x, kept) > tol:  # pragma: no cover - would be a bug in simplify
         raise ForceLfDError(f"{name}: a dropped point is farther than the tolerance {tol:g} from its segment")
-    peak = _peak_mib(lambda: douglas_peucker(x, tol))
+    ref, ref_cpu, kept_np = _best_of(lambda: douglas_peucker(x, tol, backend="numpy"), max(1, sizes.repeat - 1))
+    _DP_LARGE_TIMES[noise] = (ref_cpu, ours_cpu)
+    peak = _peak_mib(lambda: douglas_peucker(x, tol, backend=backend))
     quarter = x[: n // 4]
-    peak_q = _peak_mib(lambda: douglas_peucker(quarter, tol))
-    budget = 2.0
+    peak_q = _peak_mib(lambda: douglas_peucker(quarter, tol, backend=backend))
+    work = douglas_peucker_work(x, tol)
+    floor = _read_pass_s(x)
+    linear = peak <= 4.5 * peak_q + 1.0
     return [BenchRow(
-        name, f"Douglas-Peucker, {n:,} x {d}, noise {noise:g}, tolerance {tol:g}", ours, ours_cpu,
-        f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget, ratio=_ratio(budget, ours), memory_mib=peak,
-        target="< 2 s on one core, memory linear in n",
-        met=_met_budget(ours, ours_cpu, budget),
-        note=(f"{kept.size:,} of {n:,} points kept; input {x.nbytes / MIB:.0f} MiB; peak {peak:.0f} MiB at n, "
-              f"{peak_q:.0f} MiB at n/4 ({peak / max(peak_q, 1e-9):.2f}x for 4x the points; "
-              f"{peak * MIB / n:.0f} bytes per point)"),
+        name, f"Douglas-Peucker, {n:,} x {d}, noise {noise:g}, tolerance {tol:g} ({label})", ours, ours_cpu,
+        "NumPy path (forcelfd)", reference_s=ref, reference_cpu_s=ref_cpu, ratio=_ratio(ref, ours),
+        agree="yes" if np.array_equal(kept, kept_np) else "NO", memory_mib=peak,
+        target=f"< {budget:g} s CPU, memory linear in n",
+        met=_met_budget(ours, ours_cpu, budget, linear and np.array_equal(kept, kept_np)),
+        note=(f"{kept.size:,} of {n:,} points kept; {label}; input {x.nbytes / MIB:.0f} MiB; peak {peak:.0f} MiB "
+              f"at n, {peak_q:.0f} MiB at n/4 ({peak / max(peak_q, 1e-9):.2f}x for 4x the points; "
+              f"{peak * MIB / n:.0f} bytes per point); " + _floor_note(x, ours, floor, work)),
     )]
 
 
 def case_dp_large(sizes: Sizes) -> list[BenchRow]:
-    """Douglas–Peucker at 1,000,000 × 12 (quick: 50,000), simulator-like noise, against the 2 s budget."""
-    return _dp_large(sizes, 0.001, "dp-large")
+    """Douglas–Peucker at 1,000,000 × 12 (quick: 50,000), simulator-like noise: under 0.5 s CPU."""
+    return _dp_large(sizes, 0.001, "dp-large", 0.5)
 
 
 def case_dp_large_deep(sizes: Sizes) -> list[BenchRow]:
-    """As :func:`case_dp_large` with noise 0.01 (every point kept)."""
-    return _dp_large(sizes, 0.01, "dp-large-deep")
+    """As :func:`case_dp_large` with noise 0.01 (every point kept, the deepest recursion): under 1 s CPU."""
+    return _dp_large(sizes, 0.01, "dp-large-deep", 1.0)
+
+
+_KERNEL_PROBE = r"""
+import json, sys, time
+from forcelfd.simplify import load_dp_kernel
+t0 = time.perf_counter()
+import numba
+t1 = time.perf_counter()
+ok = load_dp_kernel()
+t2 = time.perf_counter()
+print(json.dumps({"import_numba": t1 - t0, "load": t2 - t1, "ok": ok}))
+"""
+
+
+def _kernel_startup(cache_dir: str | None) -> dict[str, float]:
+    """Import numba and load the kernel in a fresh interpreter (``cache_dir``: an empty numba cache: compile)."""
+    import json
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    res = subprocess.run([sys.executable, "-c", _KERNEL_PROBE], capture_output=True, text=True, env=env,
+                         timeout=600, check=False)
+    if res.returncode != 0:
+        raise ForceLfDError(f"dp-kernel: the probe failed: {res.stderr.strip().splitlines()[-1:]}")
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def case_dp_kernel(sizes: Sizes) -> list[BenchRow]:
+    """What the compiled kernel costs before its first call, against what it saves on one dp-large call.
+
+    In fresh interpreters: importing numba plus loading the kernel from numba's cache (what every new process
+    pays), and the same with an empty cache (compiling: what the first run after an install or an edit pays).
+    The saving is the NumPy path's CPU time minus the kernel's on ``dp-large`` (measured by that case in the
+    same run, or here).  Installing numba and llvmlite with pip took 5.9 s on this machine (README).
+    """
+    import tempfile
+
+    from .simplify import douglas_peucker, dp_backends
+
+    if "numba" not in dp_backends():
+        return [BenchRow("dp-kernel", "numba import + kernel load in a fresh process", math.nan, math.nan,
+                         "numba (not installed)", target="load < the saving of one dp-large call",
+                         note="numba is not installed: douglas_peucker runs the NumPy path")]
+    if 0.001 not in _DP_LARGE_TIMES:
+        x = smooth_plus_noise(sizes.dp_large_points, sizes.dims, 0.001)
+        _, c_np, _ = _best_of(lambda: douglas_peucker(x, sizes.tolerance, backend="numpy"), 1)
+        _, c_nb, _ = _best_of(lambda: douglas_peucker(x, sizes.tolerance, backend="numba"), 2)
+        _DP_LARGE_TIMES[0.001] = (c_np, c_nb)
+    c_np, c_nb = _DP_LARGE_TIMES[0.001]
+    saving = c_np - c_nb
+    _kernel_startup(None)  # make sure the cache is warm
+    warm = min((_kernel_startup(None) for _ in range(max(1, sizes.repeat))), key=lambda r: r["load"])
+    if sizes.quick:  # compiling takes seconds: measured at the full sizes only
+        cold = {"import_numba": math.nan, "load": math.nan}
+    else:
+        with tempfile.TemporaryDirectory(prefix="forcelfd-numba-") as tmp:
+            cold = _kernel_startup(tmp)
+    ours = warm["import_numba"] + warm["load"]
+    compile_s = cold["import_numba"] + cold["load"]
+    return [BenchRow(
+        "dp-kernel", f"numba import + kernel load (warm cache) in a fresh process, vs the saving on dp-large "
+                     f"({sizes.dp_large_points:,} x {sizes.dims})", ours, math.nan,
+        "saving on one dp-large call", reference_s=saving, reference_cpu_s=math.nan, ratio=_ratio(saving, ours),
+        target="load < the saving of one dp-large call", met="yes" if ours < saving else "no",
+        note=(f"import numba {warm['import_numba']:.2f} s + load {warm['load']:.2f} s (warm cache); with an empty "
+              f"cache (compiling) {compile_s:.2f} s ({cold['load']:.2f} s compile); saving = NumPy path "
+              f"{c_np:.2f} s - kernel {c_nb:.2f} s CPU; auto uses the kernel from "
+              f"{_dp_min_points():,} points or once loaded; pip install numba+llvmlite: 5.9 s here (README)"),
+    )]
+
+
+def _dp_min_points() -> int:
+    from .simplify import DP_KERNEL_MIN_POINTS
+
+    return DP_KERNEL_MIN_POINTS
 
 
 def case_hmm_hmmlearn(sizes: Sizes) -> list[BenchRow]:
@@ -507,14 +646,145 @@ def case_end_to_end(sizes: Sizes) -> list[BenchRow]:
     )]
 
 
+def _tree_cpu_s() -> float:
+    """CPU seconds of this process, its reaped children and its live descendants (Linux ``/proc``; joblib's
+    worker processes outlive a call, so their time is read from ``/proc/<pid>/stat``)."""
+    import resource
+
+    own = time.process_time()
+    reaped = resource.getrusage(resource.RUSAGE_CHILDREN)
+    total = own + reaped.ru_utime + reaped.ru_stime
+    try:
+        tick = os.sysconf("SC_CLK_TCK")
+        parent: dict[int, int] = {}
+        cpu: dict[int, float] = {}
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            parent[int(entry)] = int(fields[1])
+            cpu[int(entry)] = (int(fields[11]) + int(fields[12])) / tick
+        me = os.getpid()
+        for pid in cpu:
+            p, seen = parent.get(pid), 0
+            while p is not None and p not in (me, 0, 1) and seen < 64:
+                p, seen = parent.get(p), seen + 1
+            if p == me and pid != me:
+                total += cpu[pid]
+    except (OSError, ValueError, IndexError):
+        pass
+    return total
+
+
+def _timed_tree(fn: Callable[[], Any]) -> tuple[float, float, Any]:
+    w0, c0 = time.perf_counter(), _tree_cpu_s()
+    out = fn()
+    return time.perf_counter() - w0, _tree_cpu_s() - c0, out
+
+
+def _numbers(folds) -> Any:
+    """The folds table without its timing columns (what must not depend on the number of workers)."""
+    return folds.drop(columns=[c for c in folds.columns if c.endswith("_seconds")]).reset_index(drop=True)
+
+
+def case_benchmark_grid(sizes: Sizes) -> list[BenchRow]:
+    """``forcelfd benchmark``'s full grid with 2 workers against the same grid with 1, bit-identical numbers.
+
+    :func:`forcelfd.benchmark.run_benchmark` with every dataset (``paper``, ``timing``, ``two-routes``, the 30
+    LASA shapes), every learner, splits ``paper``, ``loo``, ``louo``, given ``start`` (quick: ``paper`` only,
+    split ``paper``).  The datasets are loaded once beforehand (timed separately, in the note).  CPU time
+    includes the worker processes.
+    """
+    from .benchmark import DATASETS, load_dataset, run_benchmark
+
+    names = DATASETS if not sizes.quick else ("paper",)
+    splits = ("paper", "loo", "louo") if not sizes.quick else ("paper",)
+    w0 = time.perf_counter()
+    data = {name: load_dataset(name) for name in names}
+    t_load = time.perf_counter() - w0
+
+    def grid(jobs: int):
+        return run_benchmark(data, given=("start",), splits=splits, n_jobs=jobs)
+
+    ref, ref_cpu, serial = _timed_tree(lambda: grid(1))
+    ours, ours_cpu, parallel = _timed_tree(lambda: grid(2))
+    same = _numbers(serial).equals(_numbers(parallel))
+    budget = 180.0
+    n_err = int((parallel["error"].fillna("").astype(str) != "").sum())
+    return [BenchRow(
+        "benchmark-grid", f"forcelfd benchmark: {', '.join(names)} x {', '.join(splits)} x every learner, given "
+                          f"start, n_jobs=2 ({len(parallel):,} folds)",
+        ours, ours_cpu, "same grid, n_jobs=1", reference_s=ref, reference_cpu_s=ref_cpu, ratio=_ratio(ref, ours),
+        agree="yes" if same else "NO", target=f"< {budget:g} s with 2 workers, numbers bit-identical to 1 worker",
+        met="no" if not same else ("yes" if ours < budget else "no"),
+        note=(f"loading the datasets {t_load:.1f} s (not counted); {n_err} failed folds; every column but "
+              f"fit/generate seconds compared bit for bit (DataFrame.equals); CPU includes the worker processes; "
+              f"2-worker efficiency {_ratio(ref, ours) / 2:.0%}"),
+    )]
+
+
+#: Explorer updates timed by :func:`case_explorer_update`: one control changed at a time, each a new state.
+EXPLORER_UPDATES: tuple[dict[str, Any], ...] = (
+    {"tolerance": 0.004}, {"tolerance": 0.006}, {"test": 3}, {"learner": "hmm-paper"}, {"learner": "promp"},
+    {"learner": "mean"}, {"given": "none"}, {"learner": "gmr"}, {"learner": "hmm"}, {"tolerance": 0.005},
+)
+
+
+def case_explorer_update(sizes: Sizes) -> list[BenchRow]:
+    """One update of the explorer (``forcelfd.explore.Explorer.update``) on the embedded dataset: < 300 ms.
+
+    After a first (cold) update that loads and preprocesses the dataset, the updates of
+    :data:`EXPLORER_UPDATES` are timed one by one, each a state not computed before (one fit, one generation,
+    the metrics and the key-point counts); ours is the slowest, the note has the median.  The figure is not
+    drawn.  When ``forcelfd.explore`` does not exist the row says so.
+    """
+    import importlib.util
+
+    budget = 0.3
+    target = f"< {budget * 1e3:.0f} ms per update"
+    if importlib.util.find_spec("forcelfd.explore") is None:
+        return [BenchRow("explorer-update", "explorer update on the embedded dataset", math.nan, math.nan,
+                         "forcelfd.explore (not present)", target=target,
+                         note="hook: forcelfd/explore.py is not there yet; this case times Explorer.update")]
+    from .explore import Explorer
+
+    ex = Explorer()
+    w0 = time.perf_counter()
+    ex.update()
+    cold = time.perf_counter() - w0
+    updates = EXPLORER_UPDATES[:3] if sizes.quick else EXPLORER_UPDATES
+    times: list[tuple[float, float, str]] = []
+    for change in updates:
+        w, c, result = _timed_tree(lambda change=change: ex.update(**change))
+        label = ", ".join(f"{k}={v}" for k, v in change.items())
+        times.append((w, c, label + (" (cached)" if getattr(result, "cached", False) else "")))
+    worst = max(times)
+    med = float(np.median([t[0] for t in times]))
+    return [BenchRow(
+        "explorer-update", f"Explorer.update on the embedded dataset, {len(times)} updates one control at a time",
+        worst[0], worst[1], f"target {budget * 1e3:.0f} ms", reference_s=budget, reference_cpu_s=budget,
+        ratio=_ratio(budget, worst[0]), target=target, met=_met_budget(worst[0], worst[1], budget),
+        note=(f"slowest: {worst[2]} ({worst[0] * 1e3:.0f} ms); median {med * 1e3:.0f} ms; first update (loads "
+              f"and preprocesses the dataset) {cold:.2f} s; "
+              + "; ".join(f"{lab} {w * 1e3:.0f} ms" for w, _, lab in times)),
+    )]
+
+
 CASES: dict[str, Callable[[Sizes], list[BenchRow]]] = {
     "dp-rdp": case_dp_rdp,
     "dp-rdp-deep": case_dp_rdp_deep,
     "dp-large": case_dp_large,
     "dp-large-deep": case_dp_large_deep,
+    "dp-kernel": case_dp_kernel,
     "hmm-hmmlearn": case_hmm_hmmlearn,
     "hmm-large": case_hmm_large,
     "end-to-end": case_end_to_end,
+    "benchmark-grid": case_benchmark_grid,
+    "explorer-update": case_explorer_update,
 }
 
 
@@ -564,10 +834,15 @@ def run_suite(quick: bool = False, only: str | Sequence[str] | None = None,
         if progress is not None:
             progress(name)
         rows.extend(CASES[name](sizes))
-    if quick:  # the targets are for the full sizes
+    if quick:  # the targets are for the full sizes: judged there only
         for r in rows:
-            r.met = "-"
+            r.met, r.sizes = "", "quick"
     return rows
+
+
+#: The line under a quick-size table.
+QUICK_NOTE = ("quick sizes: ratios are shown next to the targets for information only; every target is judged "
+              "only at the full sizes (forcelfd bench without --quick), so every 'met' cell is blank")
 
 
 def _fmt_s(v: float) -> str:
@@ -578,7 +853,8 @@ def format_table(rows: Sequence[BenchRow], markdown: bool = False) -> str:
     """The rows as a text (or Markdown) table.
 
     Columns: case, ours [s] (wall), ours CPU [s], reference, reference [s], ratio (wall), CPU ratio (references
-    with a CPU time only), agree, memory [MiB], target, met.
+    with a CPU time only), agree, memory [MiB], target, met; at quick sizes a last line (:data:`QUICK_NOTE`) says
+    that the targets are judged only at the full sizes.
     """
     head = ["case", "ours [s]", "ours CPU [s]", "reference", "reference [s]", "ratio", "CPU ratio", "agree",
             "memory [MiB]", "target", "met"]
@@ -588,14 +864,15 @@ def format_table(rows: Sequence[BenchRow], markdown: bool = False) -> str:
              else f"{_ratio(r.reference_cpu_s, r.ours_cpu_s):.1f}x",
              r.agree, "-" if not math.isfinite(r.memory_mib) else f"{r.memory_mib:.0f}", r.target, r.met]
             for r in rows]
+    footer = [QUICK_NOTE] if any(r.sizes == "quick" for r in rows) else []
     if markdown:
         lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
         lines += ["| " + " | ".join(b) + " |" for b in body]
-        return "\n".join(lines)
+        return "\n".join(lines + ([""] + footer if footer else []))
     widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
-    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
-    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)) for b in body]
-    return "\n".join(lines)
+    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)).rstrip()]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)).rstrip() for b in body]
+    return "\n".join(lines + footer)
 
 
 def rows_to_frame(rows: Sequence[BenchRow]):

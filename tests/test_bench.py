@@ -7,6 +7,7 @@ README.
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import math
 import subprocess
@@ -15,11 +16,12 @@ import sys
 import pandas as pd
 import pytest
 
+import forcelfd.simplify as S
 from forcelfd import bench
 from forcelfd.cli import main
 
 COLUMNS = {"case", "description", "ours_s", "ours_cpu_s", "reference", "reference_s", "reference_cpu_s", "ratio",
-           "agree", "memory_mib", "target", "met", "note"}
+           "agree", "memory_mib", "target", "met", "note", "sizes"}
 HAVE_RDP = bench._version("rdp") is not None
 HAVE_HMMLEARN = bench._version("hmmlearn") is not None
 
@@ -37,8 +39,8 @@ def test_quick_table_has_every_case_and_column(quick_run):
     status, text, df = quick_run
     assert status == 0
     assert set(df.columns) == COLUMNS
-    expected = {"dp-rdp", "dp-rdp-deep", "dp-large", "dp-large-deep", "hmm-hmmlearn", "hmm-hmmlearn-dense",
-                "hmm-large", "end-to-end"}
+    expected = {"dp-rdp", "dp-rdp-deep", "dp-large", "dp-large-deep", "dp-kernel", "hmm-hmmlearn",
+                "hmm-hmmlearn-dense", "hmm-large", "end-to-end", "benchmark-grid", "explorer-update"}
     assert set(df["case"]) == expected
     header = text.splitlines()[1]
     for col in ("case", "ours [s]", "reference", "ratio"):
@@ -46,18 +48,22 @@ def test_quick_table_has_every_case_and_column(quick_run):
     for case in expected:
         assert case in text
     assert text.startswith("cpu ") and "numpy" in text.splitlines()[0]
+    # at quick sizes the table says that no target is judged there
+    assert bench.QUICK_NOTE in text
+    assert (df["sizes"] == "quick").all()
 
 
 def test_quick_times_and_ratios_are_finite_and_positive(quick_run):
     _, _, df = quick_run
-    assert (df["ours_s"] > 0).all() and df["ours_s"].map(math.isfinite).all()
-    available = ~df["reference"].str.contains("not installed")
+    timed = ~df["reference"].str.contains("not installed|not present")
+    assert (df.loc[timed, "ours_s"] > 0).all() and df.loc[timed, "ours_s"].map(math.isfinite).all()
+    available = ~df["reference"].str.contains("not installed|not present")
     assert available.any()
     for _, r in df[available].iterrows():
         assert math.isfinite(r["reference_s"]) and r["reference_s"] > 0, r["case"]
         assert math.isfinite(r["ratio"]) and r["ratio"] > 0, r["case"]
         assert r["ratio"] == pytest.approx(r["reference_s"] / r["ours_s"], rel=1e-4)  # CSV has 6 digits
-    assert set(df["met"]) == {"-"}  # the targets are for the full sizes only
+    assert df["met"].isna().all()  # the targets are judged at the full sizes only: every met cell blank
     for case in ("dp-large", "hmm-large"):
         mem = df.loc[df["case"] == case, "memory_mib"].iloc[0]
         assert math.isfinite(mem) and mem > 0
@@ -69,6 +75,48 @@ def test_quick_kept_indices_agree_with_rdp(quick_run):
     rows = df[df["case"].str.startswith("dp-rdp")]
     assert len(rows) == 2 and (rows["agree"] == "yes").all()
     assert rows["reference"].str.startswith("rdp ").all()
+    assert rows["target"].str.startswith("ratio >= 150").all()
+
+
+def test_quick_dp_large_against_the_numpy_path_and_the_floor(quick_run):
+    _, _, df = quick_run
+    rows = df[df["case"].str.startswith("dp-large")]
+    assert len(rows) == 2 and (rows["agree"] == "yes").all()  # the kernel keeps the NumPy path's indices
+    assert (rows["reference"] == "NumPy path (forcelfd)").all()
+    assert rows["note"].str.contains("floor: one read pass").all()
+    assert rows["note"].str.contains("point-to-line distances per point").all()
+    assert list(rows["target"]) == ["< 0.5 s CPU, memory linear in n", "< 1 s CPU, memory linear in n"]
+    kernel = df[df["case"] == "dp-kernel"].iloc[0]
+    if S.dp_backends()[0] == "numba":
+        assert kernel["reference"] == "saving on one dp-large call" and math.isfinite(kernel["ours_s"])
+        assert "import numba" in kernel["note"]
+    else:
+        assert kernel["reference"] == "numba (not installed)"
+
+
+def test_quick_benchmark_grid_is_bit_identical_with_two_workers(quick_run):
+    _, _, df = quick_run
+    row = df[df["case"] == "benchmark-grid"].iloc[0]
+    assert row["agree"] == "yes" and row["reference"] == "same grid, n_jobs=1"
+    assert row["target"].startswith("< 180 s with 2 workers")
+
+
+def test_quick_explorer_update(quick_run):
+    _, _, df = quick_run
+    row = df[df["case"] == "explorer-update"].iloc[0]
+    assert row["target"] == "< 300 ms per update"
+    if importlib.util.find_spec("forcelfd.explore") is None:
+        assert row["reference"] == "forcelfd.explore (not present)"
+    else:
+        assert row["reference"] == "target 300 ms" and math.isfinite(row["ours_s"]) and "median" in row["note"]
+
+
+def test_quick_note_only_at_quick_sizes():
+    full = bench.BenchRow("x", "d", 1.0, 1.0, "ref", met="yes")
+    assert bench.QUICK_NOTE not in bench.format_table([full])
+    quick = bench.BenchRow("x", "d", 1.0, 1.0, "ref", met="", sizes="quick")
+    assert bench.format_table([full, quick]).endswith(bench.QUICK_NOTE)
+    assert bench.format_table([quick], markdown=True).endswith(bench.QUICK_NOTE)
 
 
 @pytest.mark.skipif(not HAVE_HMMLEARN, reason="hmmlearn is not installed")
@@ -100,7 +148,7 @@ def test_missing_reference_is_reported_not_raised(monkeypatch):
 
 
 def test_select_cases():
-    assert bench.select_cases("dp") == ["dp-rdp", "dp-rdp-deep", "dp-large", "dp-large-deep"]
+    assert bench.select_cases("dp") == ["dp-rdp", "dp-rdp-deep", "dp-large", "dp-large-deep", "dp-kernel"]
     assert bench.select_cases("hmm-large,end-to-end") == ["hmm-large", "end-to-end"]
     assert bench.select_cases("dp-rdp") == ["dp-rdp"]  # an exact name is not also a prefix
     with pytest.raises(bench.ForceLfDError, match="no case matches 'nope'"):
