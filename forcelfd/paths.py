@@ -12,10 +12,19 @@ from pathlib import Path
 
 from .errors import ForceLfDError
 
-__all__ = ["repo_root", "raw_data_dir", "processed_dir", "figures_dir", "quick_mode", "QUICK_ENV"]
+__all__ = ["repo_root", "raw_data_dir", "processed_dir", "figures_dir", "quick_mode", "QUICK_ENV", "QUICK_OUT_ENV"]
 
 #: Environment variable that asks notebooks for their reduced (CI-sized) run; the test suite sets it.
 QUICK_ENV = "FORCELFD_QUICK"
+#: Environment variable naming the folder of quick-mode default outputs (``<folder>/processed/<name>`` and
+#: ``<folder>/figures`` instead of ``data/processed/quick/<name>`` and ``_build/quick/figures``); the test suite
+#: sets it to ``_build/quick/<worker>`` in each pytest-xdist worker, so that parallel workers never share one.
+QUICK_OUT_ENV = "FORCELFD_QUICK_OUT"
+
+
+def _quick_out() -> Path | None:
+    value = os.environ.get(QUICK_OUT_ENV, "").strip()
+    return Path(value) if value else None
 
 
 def repo_root() -> Path:
@@ -36,11 +45,15 @@ def raw_data_dir(path: str | os.PathLike[str] | None = None) -> Path:
 def processed_dir(name: str = "", path: str | os.PathLike[str] | None = None) -> Path:
     """``path``, or ``data/processed/<name>``; created if needed.
 
-    In quick mode (:func:`quick_mode`, set by the test suite) the default is ``data/processed/quick/<name>``,
-    so that a reduced run never overwrites the records of a full one.
+    In quick mode (:func:`quick_mode`, set by the test suite) the default is ``data/processed/quick/<name>``
+    (``$FORCELFD_QUICK_OUT/processed/<name>`` when :data:`QUICK_OUT_ENV` is set), so that a reduced run never
+    overwrites the records of a full one.
     """
     default = repo_root() / "data" / "processed"
-    folder = Path(path) if path else (default / "quick" if quick_mode() else default) / name
+    if quick_mode():
+        out = _quick_out()
+        default = out / "processed" if out is not None else default / "quick"
+    folder = Path(path) if path else default / name
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 
@@ -49,12 +62,16 @@ def figures_dir(path: str | os.PathLike[str] | None = None) -> Path:
     """``path``, or the repository's ``figures/``; created if needed.
 
     In quick mode (:func:`quick_mode`, set by the test suite) the default is ``_build/quick/figures`` (ignored
-    by git): running the tests never rewrites the committed figures with reduced-run versions.
+    by git; ``$FORCELFD_QUICK_OUT/figures`` when :data:`QUICK_OUT_ENV` is set): running the tests never rewrites
+    the committed figures with reduced-run versions.
     """
     if path:
         folder = Path(path)
+    elif quick_mode():
+        out = _quick_out()
+        folder = out / "figures" if out is not None else repo_root() / "_build" / "quick" / "figures"
     else:
-        folder = repo_root() / "_build" / "quick" / "figures" if quick_mode() else repo_root() / "figures"
+        folder = repo_root() / "figures"
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 
