@@ -58,10 +58,11 @@ METHODS: tuple[str, ...] = ("douglas-peucker", "visvalingam-whyatt")
 #: Douglas–Peucker back-ends (the ``backend`` argument of :func:`douglas_peucker`).
 DP_BACKENDS: tuple[str, ...] = ("auto", "numba", "numpy")
 #: ``backend="auto"`` uses the compiled kernel from this many points on, or at any size once the kernel is loaded
-#: in the process (:func:`load_dp_kernel`).  Loading costs about a second (importing numba, reading the compiled
-#: kernel from numba's cache; compiling it the first time takes a few seconds more), about what the NumPy path
-#: takes for 200,000 × 12 points, so smaller inputs in a process that has not loaded it stay on NumPy.
-DP_KERNEL_MIN_POINTS = 200_000
+#: in the process (:func:`load_dp_kernel`).  Loading costs about 0.6 s in a new process (importing numba 0.34 s,
+#: reading the compiled kernel from numba's cache 0.24 s; compiling it, the first time, about 2 s), about what
+#: the kernel saves on 300,000 × 12 points (the NumPy path takes 1.9 s of CPU at 1,000,000 × 12, the kernel
+#: 0.33 s: ``forcelfd bench``), so smaller inputs in a process that has not loaded it stay on NumPy.
+DP_KERNEL_MIN_POINTS = 300_000
 
 # Points per chunk of the distance computation: the working set, about (3·n_dims + 4)·_CHUNK·8 bytes, should
 # stay in the CPU cache (≈ 3 MB at 12 dimensions).
@@ -226,8 +227,8 @@ def load_dp_kernel() -> bool:
     """Load the compiled Douglas–Peucker kernel now (import numba; compile it, or read it from numba's cache).
 
     Afterwards ``douglas_peucker(..., backend="auto")`` uses it at every size.  Call it at the start of an
-    interactive session or a long run, where the second or so it costs pays off; a short-lived process that
-    simplifies only small trajectories is faster without it.
+    interactive session or a long run, where the 0.6 s it costs (2 s the first time, compiling) pays off; a
+    short-lived process that simplifies only small trajectories is faster without it.
 
     Returns
     -------
