@@ -9,7 +9,8 @@ HMM (states = codebook entries, observations = discretised normalised time), dec
 from __future__ import annotations
 
 from .codebook import Codebook
-from .data import MAGNITUDES, Demonstration, load_demonstrations
+from .data import MAGNITUDES, Demonstration
+from .dataset_io import load_demonstrations
 from .errors import ForceLfDError
 from .lasa import lasa_shapes, load_lasa
 from .pipeline import ForceLfD, PipelineConfig

@@ -36,9 +36,10 @@ from .errors import ForceLfDError
 from .learner import TrajectoryLearner, blend_start, check_magnitudes, check_start, check_tau, select_columns
 from .preprocess import PreprocessConfig, ensure_preprocessed
 
-__all__ = ["BASELINES", "GMRTrajectory", "MeanTrajectory", "ProMPTrajectory", "TimeLearner", "check_tau"]
+__all__ = ["ALL_MAGNITUDES", "BASELINES", "GMRTrajectory", "MeanTrajectory", "ProMPTrajectory", "TimeLearner",
+           "check_tau"]
 
-_ALL = ("position", "velocity", "force", "torque")
+ALL_MAGNITUDES = ("position", "velocity", "force", "torque")
 
 
 def check_int(name: str, value: object, minimum: int) -> int:
@@ -95,7 +96,8 @@ class TimeLearner(TrajectoryLearner):
 
     name = "base"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, preprocess_config: PreprocessConfig | None = None) -> None:
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES,
+                 preprocess_config: PreprocessConfig | None = None) -> None:
         self.magnitudes = magnitudes
         self.preprocess_config = preprocess_config
 
@@ -227,7 +229,8 @@ class MeanTrajectory(TimeLearner):
 
     name = "mean"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_grid: int | None = None,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES,
+                 n_grid: int | None = None,
                  start_conditioning: str = "regression", start_ridge: float = 0.1,
                  preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
@@ -331,7 +334,8 @@ class GMRTrajectory(TimeLearner):
 
     name = "gmr"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_components: int = 10, seed: int = 0,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES,
+                 n_components: int = 10, seed: int = 0,
                  reg_covar: float = 1e-6, max_iter: int = 200, tol: float = 1e-3,
                  preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
@@ -433,7 +437,8 @@ class ProMPTrajectory(TimeLearner):
 
     name = "promp"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_basis: int = 20, width: float = 1.0, ridge: float = 1e-6,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES,
+                 n_basis: int = 20, width: float = 1.0, ridge: float = 1e-6,
                  preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
         self.n_basis = n_basis

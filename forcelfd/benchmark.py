@@ -78,7 +78,7 @@ def load_dataset(name: str, *, root: str | Path | None = None,
     shapes : sequence of str, optional
         LASA shapes (default every one, :func:`forcelfd.lasa.lasa_shapes` with ``include_multi=True``).
     """
-    from .data import load_demonstrations
+    from .dataset_io import load_demonstrations
     from .paths import raw_data_dir
 
     base = Path(root) if root is not None else raw_data_dir()

@@ -26,7 +26,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load(data_dir: str | None, skip_bad: bool = False):
-    from .data import load_demonstrations
+    from .dataset_io import load_demonstrations
     from .paths import raw_data_dir
 
     folder = Path(data_dir) if data_dir else raw_data_dir()
@@ -271,16 +271,13 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_experiments(args) -> int:
-    from .experiments import run_paper_experiments
-    from .report import markdown_table
+    from .experiments import paper_table_markdown, run_paper_experiments
 
     demos = _load(args.data_dir)
     df = run_paper_experiments(demos, variants=args.variant)
     out = Path(args.out)
     _write_csv(df, out / "experiments.csv")
-    cols = ["experiment", "variant", "title", "test_keypoints", "n_states", "rmse_mm", "paper_rmse_mm",
-            "reduction_pct", "paper_reduction_pct"]
-    table = markdown_table(df[cols])
+    table = paper_table_markdown(df, df["test_trial"].iloc[0])
     from .atomic import atomic_write
 
     with atomic_write(out / "experiments.md", "w", encoding="utf-8") as fh:
@@ -318,6 +315,8 @@ def cmd_reproduce(args) -> int:
         print(f"{name}: {seconds:.1f} s")
     if res["summary"] is not None:
         print(Path(res["summary"]).read_text(encoding="utf-8"))
+    if res.get("readme_sections"):
+        print(f"README.md sections rewritten from results/: {', '.join(res['readme_sections'])}")
     print(f"executed notebooks in {res['out']}; figures in figures/")
     return 0
 
@@ -387,8 +386,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_generate, out_kind="file", inputs={"model": "model file"})
 
     s = sub.add_parser("evaluate", help="evaluate a configuration on a dataset (paper protocol or leave-one-out)")
-    s.add_argument("data_dir", metavar="DATA_DIR")
-    s.add_argument("--config", help="pipeline configuration JSON")
+    s.add_argument("data_dir", metavar="DATA_DIR",
+                   help="dataset folder: one CSV per trial and metadata.json (e.g. data/raw, the embedded simulation)")
+    s.add_argument("--config", help="pipeline configuration JSON (default: the paper's §3.4 configuration)")
     s.add_argument("--protocol", choices=["paper", "loo", "louo"], default="paper",
                    help="'paper' (default): one held-out trial of mean simplified length, selected once per dataset; "
                         "'loo': leave one trial out; 'louo': leave one user out")
@@ -401,8 +401,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--methods", nargs="+", action=_ListAction, valid=_learner_names, default=None, metavar="NAME",
                    help="compare these learners on the same folds, space- or comma-separated (default: only the "
                         "configured HMM)")
-    s.add_argument("--out", required=True, help="results CSV (one row per fold)")
-    s.add_argument("--skip-bad", action="store_true", help="skip trials that fail validation, reporting them")
+    s.add_argument("--out", required=True, help="results CSV to write (one row per fold, or per method and fold)")
+    s.add_argument("--skip-bad", action="store_true",
+                   help="skip trials that fail validation, reporting them (default: a bad trial is an error)")
     s.set_defaults(func=cmd_evaluate, out_kind="file",
                    inputs={"data_dir": "dataset folder", "config": "configuration file"})
 

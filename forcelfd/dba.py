@@ -19,7 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .baselines import _ALL, TimeLearner, check_float, check_int, interp_columns, single_thread
+from .baselines import ALL_MAGNITUDES, TimeLearner, check_float, check_int, interp_columns, single_thread
 from .errors import ForceLfDError
 from .learner import blend_start
 from .preprocess import PreprocessConfig
@@ -176,7 +176,7 @@ class DBATrajectory(TimeLearner):
 
     name = "dba"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_points: int | None = None, max_iter: int = 10,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES, n_points: int | None = None, max_iter: int = 10,
                  tol: float = 1e-6, start_conditioning: str = "regression", start_ridge: float = 0.1,
                  preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)

@@ -35,6 +35,8 @@ __all__ = [
     "evaluate",
     "experiment_config",
     "fold_record",
+    "paper_table",
+    "paper_table_markdown",
     "run_experiment",
     "run_paper_experiments",
     "select_test_trial",
@@ -170,9 +172,9 @@ def run_paper_experiments(
 
     The test trial is selected once (§3.4's configuration) and shared by every experiment and variant.  Adds
     ``reduction_pct`` (RMSE reduction relative to experiment 3.1a of the same variant, as the paper reports
-    it, :func:`forcelfd.analysis.reduction_from_pct`) and ``paper_reduction_pct``.
+    it, :func:`forcelfd.analysis_claims.reduction_from_pct`) and ``paper_reduction_pct``.
     """
-    from .analysis import reduction_from_pct
+    from .analysis_claims import reduction_from_pct
 
     names = list(names or EXPERIMENTS)
     demos = ensure_preprocessed(demos, EXPERIMENTS["3.4"].config.preprocess, where="run_paper_experiments")
@@ -240,3 +242,57 @@ def evaluate(
     return pd.DataFrame([{"fold": r["fold"], "test_trial": r["test_trial"], **fold_record(r),
                           "seconds": r["fit_seconds"] + r.get("generate_seconds", 0.0)}
                          for r in df.to_dict("records")])
+
+
+def paper_table(results: pd.DataFrame | Sequence[Mapping]) -> pd.DataFrame:
+    """The paper's table in its one layout: one row per experiment, the paper's RMSE beside ours per variant.
+
+    Parameters
+    ----------
+    results : DataFrame or sequence of dict
+        :func:`run_paper_experiments`' rows (e.g. the ``rows`` of notebook 10's record).
+
+    Returns
+    -------
+    DataFrame
+        ``experiment, title, features, tolerance, test_keypoints, paper_rmse_mm, ours_<variant>_rmse_axis_mm
+        ..., paper_reduction_pct, ours_<variant>_reduction_pct ...``: our RMSEs are the per-axis position RMSE
+        [mm] on the paper's test trial (the paper does not say which RMSE it reports); reductions [%] against
+        3.1a, positive = lower RMSE.
+    """
+    df = pd.DataFrame(list(results)) if not isinstance(results, pd.DataFrame) else results
+    need = {"experiment", "variant", "rmse_mm", "reduction_pct", "n_features", "tolerance", "test_keypoints"}
+    if not need <= set(df.columns):
+        raise ForceLfDError(f"paper_table: the results lack {', '.join(sorted(need - set(df.columns)))} "
+                            "(expected run_paper_experiments' rows)")
+    variants = list(dict.fromkeys(df["variant"]))
+    names = [n for n in EXPERIMENTS if n in set(df["experiment"])]
+    wide = df.pivot(index="experiment", columns="variant", values=["rmse_mm", "reduction_pct"])
+    first = df.drop_duplicates("experiment").set_index("experiment")
+    return pd.DataFrame({
+        "experiment": names,
+        "title": [EXPERIMENTS[n].title for n in names],
+        "features": first.loc[names, "n_features"].to_numpy(),
+        "tolerance": [f"{t:g}" for t in first.loc[names, "tolerance"]],
+        "test_keypoints": first.loc[names, "test_keypoints"].to_numpy(),
+        "paper_rmse_mm": [EXPERIMENTS[n].paper_rmse_mm for n in names],
+        **{f"ours_{v}_rmse_axis_mm": wide.loc[names, ("rmse_mm", v)].to_numpy() for v in variants},
+        "paper_reduction_pct": [reduction_from_pct_paper(n) for n in names],
+        **{f"ours_{v}_reduction_pct": wide.loc[names, ("reduction_pct", v)].to_numpy() for v in variants},
+    })
+
+
+def reduction_from_pct_paper(name: str) -> float:
+    """The paper's reduction of experiment ``name`` against 3.1a [%] (from its reported RMSEs)."""
+    from .analysis_claims import reduction_from_pct
+
+    return reduction_from_pct(EXPERIMENTS["3.1a"].paper_rmse_mm, EXPERIMENTS[name].paper_rmse_mm)
+
+
+def paper_table_markdown(results: pd.DataFrame | Sequence[Mapping], test_trial: str) -> str:
+    """:func:`paper_table` as the Markdown that notebook 10, ``forcelfd experiments`` and README.md show."""
+    from .report import markdown_table
+
+    return (f"Position RMSE [mm] on the paper's test trial ({test_trial}): the paper's, and ours per axis (RMS over "
+            "points and the three axes) in each variant; reductions [%] against 3.1a, positive = lower RMSE.\n\n"
+            + markdown_table(paper_table(results), digits=2))

@@ -382,7 +382,7 @@ def keypoint_counts(demos: Sequence[Demonstration], test: int, *, weights: Mappi
     DataFrame
         ``dimensions, n_dims, n_points, n_kept, kept``.
     """
-    from .analysis import columns_of
+    from .analysis_model import columns_of
     from .scaling import MagnitudeScaler
     from .simplify import simplify
 
@@ -692,7 +692,7 @@ class Explorer:
         return result
 
     def _scaler(self, ds: _Dataset, weights: Mapping[str, float]):
-        from .analysis import columns_of
+        from .analysis_model import columns_of
         from .scaling import MagnitudeScaler
 
         key = json.dumps(dict(weights), sort_keys=True)

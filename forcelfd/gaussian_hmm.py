@@ -43,7 +43,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .baselines import _ALL, TimeLearner, check_float, check_int, single_thread
+from .baselines import ALL_MAGNITUDES, TimeLearner, check_float, check_int, single_thread
 from .errors import ForceLfDError
 from .learner import check_tau
 from .preprocess import PreprocessConfig
@@ -291,7 +291,8 @@ class GaussianHMMTrajectory(TimeLearner):
 
     name = "ghmm"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_states: int = 10, max_iter: int = 40, tol: float = 1e-3,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES,
+                 n_states: int = 10, max_iter: int = 40, tol: float = 1e-3,
                  reg_covar: float = 1e-6, start_conditioning: str = "regression", start_ridge: float = 0.1,
                  preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)
@@ -414,7 +415,8 @@ class HSMMTrajectory(GaussianHMMTrajectory):
 
     name = "hsmm"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_states: int = 10, max_iter: int = 40, tol: float = 1e-3,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES,
+                 n_states: int = 10, max_iter: int = 40, tol: float = 1e-3,
                  reg_covar: float = 1e-6, start_conditioning: str = "regression", start_ridge: float = 0.1,
                  dur_reg: float = 1.0, preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, n_states, max_iter, tol, reg_covar, start_conditioning, start_ridge,

@@ -35,12 +35,14 @@ class QuietKernelManager(AsyncKernelManager):
         self.transport = "ipc"
         self.ip = os.path.join(self._socket_dir, "kernel")
 
-    def cleanup_resources(self, restart: bool = False) -> None:
-        super().cleanup_resources(restart=restart)
+    async def _async_cleanup_resources(self, restart: bool = False) -> None:
+        await super()._async_cleanup_resources(restart=restart)
         if not restart:
             import shutil
 
             shutil.rmtree(self._socket_dir, ignore_errors=True)
+
+    cleanup_resources = _async_cleanup_resources
 
 
 class NotebookCellError(ForceLfDError):

@@ -26,8 +26,9 @@ import pandas as pd
 from . import hmm, jsonio, model_io
 from .atomic import atomic_write
 from .cache import KeypointCache
+from .checks import brief, finite_number, not_a_regular_file
 from .codebook import DECODE_MODES, Codebook
-from .data import MAGNITUDES, Demonstration, _brief, _finite_number
+from .data import MAGNITUDES, Demonstration
 from .errors import ForceLfDError, strict_keywords
 from .learner import TrajectoryLearner, blend_start, check_start
 from .model_io import MODEL_FORMAT_VERSION, read_model_file, write_model_file
@@ -37,7 +38,7 @@ from .scaling import MagnitudeScaler
 from .simplify import simplify
 
 __all__ = ["PipelineConfig", "ForceLfD", "KeyPoints", "MODEL_FORMAT_VERSION", "MAX_RESOLUTION", "MAX_TIME_GROUPS",
-           "MAX_TOLERANCE", "MAX_WEIGHT", "MAX_PSEUDO_COUNT"]
+           "MAX_TOLERANCE", "MAX_WEIGHT", "MAX_PSEUDO_COUNT", "MAX_GENERATED_POINTS"]
 
 SIMPLIFIERS = ("douglas-peucker", "visvalingam-whyatt")
 START_MODES = ("empirical", "matlab")
@@ -54,6 +55,8 @@ MAX_TOLERANCE = 1e6
 MAX_WEIGHT = 1e6
 #: Pseudo-count added to each transition or emission count.
 MAX_PSEUDO_COUNT = 1e6
+#: Most points one generation may have (a uniform digital sequence or a given ``tau``).
+MAX_GENERATED_POINTS = 100_000
 
 
 def _default_weights() -> dict[str, float]:
@@ -66,7 +69,7 @@ def _default_resolution() -> dict[str, int | list[int]]:
     return {"position": 100, "velocity": [20, 20, 10], "force": [20, 20, 5], "torque": [20, 20, 5]}
 
 
-_is_number = _finite_number  # a finite real number, not a bool; False for an int too large for a float
+_is_number = finite_number  # a finite real number, not a bool; False for an int too large for a float
 
 
 def _is_count(v: object, high: int) -> bool:
@@ -147,12 +150,12 @@ class PipelineConfig:
         else:
             raise ForceLfDError(
                 f"config.magnitudes must be a list of magnitude names (some of {', '.join(MAGNITUDES)}), "
-                f"got {_brief(self.magnitudes)}"
+                f"got {brief(self.magnitudes)}"
             )
         if not all(isinstance(m, str) for m in mags):
             raise ForceLfDError(
                 f"config.magnitudes must be a flat list of names (some of {', '.join(MAGNITUDES)}), "
-                f"got {_brief(list(mags))}"
+                f"got {brief(list(mags))}"
             )
         object.__setattr__(self, "magnitudes", mags)
         bad = [m for m in mags if m not in MAGNITUDES]
@@ -170,7 +173,7 @@ class PipelineConfig:
                 raise ForceLfDError(f"config.weights: unknown magnitude {m!r}")
             if not _is_number(w) or not 0 < w <= MAX_WEIGHT:
                 raise ForceLfDError(f"config.weights.{m} must be a positive number at most {MAX_WEIGHT:g}, "
-                                    f"got {_brief(w)}")
+                                    f"got {brief(w)}")
         object.__setattr__(self, "weights", weights)
         if not isinstance(self.resolution, Mapping):
             raise ForceLfDError("config.resolution must map magnitude names to group counts")
@@ -182,40 +185,40 @@ class PipelineConfig:
             if not vals or len(vals) > 3 or not all(_is_count(v, MAX_RESOLUTION) for v in vals):
                 raise ForceLfDError(
                     f"config.resolution.{m} must be an integer 1-{MAX_RESOLUTION} (groups per axis) or a list of "
-                    f"1-3 such integers, got {_brief(r)}"
+                    f"1-3 such integers, got {brief(r)}"
                 )
             res[m] = int(r) if not isinstance(r, list | tuple) else [int(v) for v in r]
         object.__setattr__(self, "resolution", res)
         if not _is_number(self.tolerance) or not 0 <= self.tolerance <= MAX_TOLERANCE:
             raise ForceLfDError(f"config.tolerance must be a number from 0 to {MAX_TOLERANCE:g} (normalised units), "
-                                f"got {_brief(self.tolerance)}")
+                                f"got {brief(self.tolerance)}")
         if self.simplifier not in SIMPLIFIERS:
             raise ForceLfDError(f"config.simplifier must be one of {', '.join(SIMPLIFIERS)}, "
-                                f"got {_brief(self.simplifier)}")
+                                f"got {brief(self.simplifier)}")
         if self.n_time_groups is not None and (
             not isinstance(self.n_time_groups, int) or not _is_count(self.n_time_groups, MAX_TIME_GROUPS)
         ):
             raise ForceLfDError(f"config.n_time_groups must be null or an integer 1-{MAX_TIME_GROUPS}, "
-                                f"got {_brief(self.n_time_groups)}")
+                                f"got {brief(self.n_time_groups)}")
         if not _is_number(self.time_group_fraction) or not 0 < self.time_group_fraction <= 1:
-            raise ForceLfDError(f"config.time_group_fraction must be in (0, 1], got {_brief(self.time_group_fraction)}")
+            raise ForceLfDError(f"config.time_group_fraction must be in (0, 1], got {brief(self.time_group_fraction)}")
         if self.decode not in DECODE_MODES:
-            raise ForceLfDError(f"config.decode must be one of {', '.join(DECODE_MODES)}, got {_brief(self.decode)}")
+            raise ForceLfDError(f"config.decode must be one of {', '.join(DECODE_MODES)}, got {brief(self.decode)}")
         if self.start not in START_MODES:
-            raise ForceLfDError(f"config.start must be one of {', '.join(START_MODES)}, got {_brief(self.start)}")
+            raise ForceLfDError(f"config.start must be one of {', '.join(START_MODES)}, got {brief(self.start)}")
         p = self.pseudo_transitions
         if not (p == "uniform" or (_is_number(p) and 0 <= p <= MAX_PSEUDO_COUNT)):
             raise ForceLfDError(f"config.pseudo_transitions must be 'uniform' or a number from 0 to "
-                                f"{MAX_PSEUDO_COUNT:g}, got {_brief(p)}")
+                                f"{MAX_PSEUDO_COUNT:g}, got {brief(p)}")
         q = self.pseudo_emissions
         if not _is_number(q) or not 0 <= q <= MAX_PSEUDO_COUNT:
             raise ForceLfDError(f"config.pseudo_emissions must be a number from 0 to {MAX_PSEUDO_COUNT:g}, "
-                                f"got {_brief(q)}")
+                                f"got {brief(q)}")
         rd = self.round_decimals
         if rd is not None and (isinstance(rd, bool) or not isinstance(rd, int) or not 0 <= rd <= 10):
-            raise ForceLfDError(f"config.round_decimals must be null or an integer 0-10, got {_brief(rd)}")
+            raise ForceLfDError(f"config.round_decimals must be null or an integer 0-10, got {brief(rd)}")
         if self.sparse is not None and not isinstance(self.sparse, bool):
-            raise ForceLfDError(f"config.sparse must be true, false or null, got {_brief(self.sparse)}")
+            raise ForceLfDError(f"config.sparse must be true, false or null, got {brief(self.sparse)}")
         if isinstance(self.preprocess, Mapping):
             object.__setattr__(self, "preprocess", PreprocessConfig.from_dict(self.preprocess))
         elif not isinstance(self.preprocess, PreprocessConfig):
@@ -265,8 +268,10 @@ class PipelineConfig:
         else:
             path = Path(source)
             where = str(path)
-            if not path.is_file():
-                raise ForceLfDError(f"{path}: configuration file not found")
+            kind = not_a_regular_file(path)
+            if kind is not None:
+                raise ForceLfDError(f"{path}: configuration file not found" if kind.startswith("missing")
+                                    else f"{path}: the configuration must be a JSON file, but this is {kind}")
             try:
                 text = path.read_text(encoding="utf-8-sig")  # a byte-order mark, as Windows editors write, is fine
             except UnicodeDecodeError:
@@ -579,16 +584,22 @@ class ForceLfD(TrajectoryLearner):
         if demo is not None:
             tau = self.keypoints(demo).tau
         elif tau is None:
+            if n_points is not None and (isinstance(n_points, bool) or not isinstance(n_points, int | np.integer)
+                                         or not 2 <= n_points <= MAX_GENERATED_POINTS):
+                raise ForceLfDError(f"generate: n_points must be an integer >= 2 and at most {MAX_GENERATED_POINTS:,}, "
+                                    f"got {brief(n_points)}")
             n = n_points if n_points is not None else int(np.floor(np.mean(self.keypoint_counts_) + 0.5))
             tau, _ = digital_sequence(n, self.n_time_groups_)
         try:
             tau = np.asarray(tau, dtype=float)
         except (TypeError, ValueError, OverflowError):
             raise ForceLfDError(
-                f"generate: tau must be a non-empty 1-D array of normalised times (numbers), got {_brief(tau)}"
+                f"generate: tau must be a non-empty 1-D array of normalised times (numbers), got {brief(tau)}"
             ) from None
         if tau.ndim != 1 or tau.size == 0:
             raise ForceLfDError("generate: tau must be a non-empty 1-D array of normalised times")
+        if tau.size > MAX_GENERATED_POINTS:
+            raise ForceLfDError(f"generate: at most {MAX_GENERATED_POINTS:,} times, got {tau.size:,}")
         symbols = self.observation_sequence(tau)
         s0 = check_start(start, self.columns_)
         startprob = self.startprob_ if s0 is None else self.start_distribution(s0)

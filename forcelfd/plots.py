@@ -129,7 +129,7 @@ def plot_cross_track(demos: Sequence[Demonstration], schematic, ax=None, color_b
     demos : sequence of Demonstration
         Preprocessed demonstrations (platform frame, positions in mm).
     schematic : mapping
-        :func:`forcelfd.analysis.platform_schematic`'s output: the path starts at its first landmark (Point 1)
+        :func:`forcelfd.analysis_data.platform_schematic`'s output: the path starts at its first landmark (Point 1)
         and runs along ``direction``; the offset is measured along ``lateral`` (positive to the left of travel).
 
     Returns
@@ -452,7 +452,7 @@ def plot_generated_overview(
 def plot_keypoint_rate(rates: dict[str, pd.DataFrame], ax=None, window: Sequence[float] | None = None):
     """Share of samples kept as key points per bin of normalised time, one step line per label.
 
-    ``rates`` maps a label to :func:`forcelfd.analysis_results.keypoint_rate`'s table.
+    ``rates`` maps a label to :func:`forcelfd.analysis_model.keypoint_rate`'s table.
     """
     import matplotlib.pyplot as plt
 
@@ -497,7 +497,7 @@ def plot_rmse_bars(table: pd.DataFrame, ax=None, ylabel: str = "position RMSE [m
 
 # ---- notebooks 01-05
 def plot_platform_schematic(schematic: dict, axes=None, sensor_axis_mm: float = 40.0):
-    """The task of Fig. 2b from :func:`forcelfd.analysis.platform_schematic`: plan view and side profile.
+    """The task of Fig. 2b from :func:`forcelfd.analysis_data.platform_schematic`: plan view and side profile.
 
     Left: the path in the platform plane (x, y [mm]) with its landmarks, the obstacle's slopes and top
     shaded across the path, and the force/torque sensor's origin and axes projected on the plane.  Right:

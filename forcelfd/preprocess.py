@@ -21,7 +21,8 @@ from dataclasses import asdict, dataclass, fields, replace
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
-from .data import MAGNITUDES, Demonstration, RigidTransform, _brief, _finite_number
+from .checks import brief, finite_number
+from .data import MAGNITUDES, Demonstration, RigidTransform
 from .errors import ForceLfDError, strict_keywords
 
 __all__ = [
@@ -100,26 +101,26 @@ class PreprocessConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= high:
                 raise ForceLfDError(f"preprocess.{name} must be a positive integer at most {high} ({unit}), "
-                                    f"got {_brief(v)}")
+                                    f"got {brief(v)}")
         for name in ("contact_on", "contact_off"):
             v = getattr(self, name)
-            if not _finite_number(v) or v < 0:
-                raise ForceLfDError(f"preprocess.{name} must be a non-negative number of newtons, got {_brief(v)}")
+            if not finite_number(v) or v < 0:
+                raise ForceLfDError(f"preprocess.{name} must be a non-negative number of newtons, got {brief(v)}")
         if self.contact_off > self.contact_on:
             raise ForceLfDError(
                 f"preprocess.contact_off ({self.contact_off} N) must not exceed contact_on ({self.contact_on} N)"
             )
         if self.force_frame not in ("sensor", "platform"):
             raise ForceLfDError(
-                f"preprocess.force_frame must be 'sensor' or 'platform', got {_brief(self.force_frame)}"
+                f"preprocess.force_frame must be 'sensor' or 'platform', got {brief(self.force_frame)}"
             )
         if not isinstance(self.crop, bool):
-            raise ForceLfDError(f"preprocess.crop must be true or false, got {_brief(self.crop)}")
+            raise ForceLfDError(f"preprocess.crop must be true or false, got {brief(self.crop)}")
         for name in ("filter_window_s", "min_contact_s"):
             v = getattr(self, name)
-            if v is not None and (not _finite_number(v) or not 0 < v <= MAX_DURATION_S):
+            if v is not None and (not finite_number(v) or not 0 < v <= MAX_DURATION_S):
                 raise ForceLfDError(f"preprocess.{name} must be null or a duration in seconds, above 0 and at most "
-                                    f"{MAX_DURATION_S:g}, got {_brief(v)}")
+                                    f"{MAX_DURATION_S:g}, got {brief(v)}")
 
     def in_samples(self, t: np.ndarray) -> PreprocessConfig:
         """This configuration with the durations (``filter_window_s``, ``min_contact_s``) turned into sample
@@ -166,7 +167,7 @@ def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     """
     if not 1 <= window <= MAX_FILTER_WINDOW:
         raise ForceLfDError(f"filter window must be an integer from 1 to {MAX_FILTER_WINDOW} samples, "
-                            f"got {_brief(window)}")
+                            f"got {brief(window)}")
     x = np.asarray(x, dtype=float)
     if window == 1:
         return x.copy()

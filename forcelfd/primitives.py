@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .baselines import _ALL, TimeLearner, check_float, check_int, interp_columns, single_thread
+from .baselines import ALL_MAGNITUDES, TimeLearner, check_float, check_int, interp_columns, single_thread
 from .errors import ForceLfDError
 from .preprocess import PreprocessConfig
 
@@ -120,7 +120,7 @@ class DMPTrajectory(TimeLearner):
 
     name = "dmp"
 
-    def __init__(self, magnitudes: Sequence[str] = _ALL, n_weights: int = 20, alpha_y: float = 25.0,
+    def __init__(self, magnitudes: Sequence[str] = ALL_MAGNITUDES, n_weights: int = 20, alpha_y: float = 25.0,
                  beta_y: float | None = None, regularization: float = 1e-6, n_steps: int | None = None,
                  preprocess_config: PreprocessConfig | None = None) -> None:
         super().__init__(magnitudes, preprocess_config)

@@ -86,7 +86,10 @@ def reproduce(
     Returns
     -------
     dict
-        ``{"notebooks": [(name, seconds), ...], "summary": path or None, "out": path}``.
+        ``{"notebooks": [(name, seconds), ...], "summary": path or None (the paper's table, only when notebook 10
+        ran in this call), "out": path, "readme_sections":
+        [names rewritten]}``.  In full mode the full-run records of the notebooks behind README.md's generated
+        sections are copied to ``results/`` and the sections rewritten (:mod:`forcelfd.readme`).
 
     Raises
     ------
@@ -109,13 +112,16 @@ def reproduce(
         done.append((nb.name, time.perf_counter() - t0))
     summary = None
     src = processed_dir("10_summary")
+    fresh = any(Path(name).stem == "10_summary" for name, _ in done)  # never reprint an earlier run's table
     for name in ("summary.csv", "summary.md"):
-        if (src / name).is_file():
+        if fresh and (src / name).is_file():
             shutil.copyfile(src / name, out_dir / name)
             summary = out_dir / "summary.md"
     readme = []
-    if any(name.startswith("14_") for name, _ in done) and not quick_mode():
-        from .readme import update_from_records
+    if not quick_mode():  # full runs: their records are committed in results/ and the README regenerated
+        from .readme import collect_records, update_readme
 
-        readme = update_from_records(repo_root() / "README.md", processed_dir())
+        ran = [Path(name).stem for name, _ in done]
+        collect_records(processed_dir(), repo_root() / "results", ran)
+        readme = update_readme(repo_root() / "README.md", repo_root() / "results")
     return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme}

@@ -97,7 +97,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from .data import DatasetMetadata, Demonstration, RigidTransform, load_metadata, write_dataset
+from .data import DatasetMetadata, Demonstration, RigidTransform
+from .dataset_io import load_metadata, write_dataset
 from .errors import ForceLfDError
 
 __all__ = [
@@ -371,7 +372,7 @@ def _rotation(axis: str, deg: float) -> np.ndarray:
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
 
 
-class _Geometry:
+class PlatformGeometry:
     """The path on the platform and obstacle surfaces, parametrised by arc length ``s`` [mm]."""
 
     def __init__(self, cfg: SimulationConfig) -> None:
@@ -420,7 +421,7 @@ class _Geometry:
         return point, normal, tangent
 
 
-def _frames(cfg: SimulationConfig, geo: _Geometry) -> tuple[RigidTransform, RigidTransform]:
+def platform_frames(cfg: SimulationConfig, geo: PlatformGeometry) -> tuple[RigidTransform, RigidTransform]:
     """The calibration transforms tracker->platform and sensor->platform."""
     # OptiTrack frames are Y-up: tracker x -> platform x, tracker y -> platform z (up), tracker z -> -y.
     base = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
@@ -645,7 +646,7 @@ def _route_preferences(rng: np.random.Generator, n_users: int) -> np.ndarray:
     return sides
 
 
-def _route_lateral(geo: _Geometry, s: np.ndarray, lean: float, lane: float) -> np.ndarray:
+def _route_lateral(geo: PlatformGeometry, s: np.ndarray, lean: float, lane: float) -> np.ndarray:
     """Lateral offset [mm] of the two-routes path at arc length ``s`` [mm]: ``lean`` at Point 1, ``lane`` over the
     whole top (minimum-jerk over the lead-in and ascent), back to 0 at Point 2 (over the descent and lead-out)."""
     u = np.interp(s, geo._s, geo._u)
@@ -815,7 +816,7 @@ def _user_style(cfg: SimulationConfig, rng: np.random.Generator, stratum: int, n
     }
 
 
-def _simulate_trial(cfg: SimulationConfig, geo: _Geometry, t2p: RigidTransform, s2p: RigidTransform,
+def _simulate_trial(cfg: SimulationConfig, geo: PlatformGeometry, t2p: RigidTransform, s2p: RigidTransform,
                     style: Mapping[str, float], rng: np.random.Generator, scen: Mapping | None = None
                     ) -> tuple[np.ndarray, np.ndarray, dict]:
     """One trial: timestamps (n,), the 12 recorded columns (n, 12) and its ground truth.
@@ -1090,7 +1091,7 @@ def simulate_dataset(
     demos : list of Demonstration
         Named ``userUU_trialK``, ``frame="tracker"``, columns ``x y z vx vy vz fx fy fz tx ty tz`` (tracker
         frame mm and mm/s; sensor frame N and N*m), shape (n_samples, 12).  ``meta`` holds, like
-        :func:`forcelfd.data.load_demonstrations`, ``sampling_rate_hz``, ``tracker_to_platform`` and
+        :func:`forcelfd.dataset_io.load_demonstrations`, ``sampling_rate_hz``, ``tracker_to_platform`` and
         ``sensor_to_platform``, plus ``ground_truth`` (JSON-ready scalars: ``contact_start``/``contact_stop``
         sample indices of the contact segment, ``stop`` exclusive, ``n_contact``, ``press_time_s``,
         ``press_index``, ... and the user's ``style``) and ``true_signals`` (noise-free arrays: tip position
@@ -1113,8 +1114,8 @@ def simulate_dataset(
     _check_counts(seed, n_users, n_trials)
     scen = get_scenario(scenario)
     cfg = config or SimulationConfig()
-    geo = _Geometry(cfg)
-    t2p, s2p = _frames(cfg, geo)
+    geo = PlatformGeometry(cfg)
+    t2p, s2p = platform_frames(cfg, geo)
     root = np.random.SeedSequence(int(seed))
     dataset_seq, users_seq = root.spawn(2)
     strata = np.random.default_rng(dataset_seq).permutation(n_users)
@@ -1198,7 +1199,7 @@ def write_simulated_dataset(
     config: SimulationConfig | None = None,
     scenario: str | Scenario | Mapping = "paper",
 ) -> list[Path]:
-    """Simulate (:func:`simulate_dataset`) and write a dataset folder with :func:`forcelfd.data.write_dataset`.
+    """Simulate (:func:`simulate_dataset`) and write a dataset folder with :func:`forcelfd.dataset_io.write_dataset`.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Tests of forcelfd.analysis_results (the analyses behind notebooks 06-10)."""
+"""Tests of forcelfd.analysis_data, analysis_model and analysis_claims (the analyses behind notebooks 06-10)."""
 
 from __future__ import annotations
 
@@ -7,19 +7,12 @@ import pandas as pd
 import pytest
 
 from forcelfd import Demonstration
-from forcelfd.analysis_results import (
-    PAPER_CLAIMS,
-    axis_spread,
-    check_claims,
-    fraction_in_window,
+from forcelfd.analysis_claims import PAPER_CLAIMS, check_claims, order_agreement, paper_reductions
+from forcelfd.analysis_data import axis_spread, fraction_in_window, peak_times, position_extent_mm
+from forcelfd.analysis_model import (
     keypoint_rate,
-    order_agreement,
-    paper_reductions,
-    peak_times,
-    position_extent_mm,
     position_quantisation,
     press_keypoint_density,
-    reduction_pct,
     state_sources,
     window_rmse,
 )
@@ -132,10 +125,13 @@ def test_window_rmse_selects_points():
 
 def test_position_extent_and_reduction():
     assert position_extent_mm(_demo()) == pytest.approx(100.0)
-    assert reduction_pct(0.34, 0.44) == pytest.approx(22.727, abs=1e-3)
-    assert reduction_pct(0.5, 0.44) < 0
+    from forcelfd.analysis_claims import reduction_from_pct
+
+    assert reduction_from_pct(0.44, 0.34) == pytest.approx(22.727, abs=1e-3)  # the paper's 3.1b vs 3.1a
+    assert reduction_from_pct(0.44, 0.5) < 0
     with pytest.raises(ForceLfDError):
-        reduction_pct(0.3, 0.0)
+        reduction_from_pct(0.0, 0.3)
+    np.testing.assert_allclose(reduction_from_pct(0.44, np.array([0.44, 0.22])), [0.0, 50.0])
     red = paper_reductions()
     assert red["3.1b vs 3.1a"] == pytest.approx(22.73, abs=0.01)
     assert red["3.3b vs 3.1a"] == pytest.approx(29.55, abs=0.01)

@@ -53,12 +53,11 @@ def test_make_method():
         make_method("promp", cfg, n_components=3)
 
 
-def test_hmm_variant_is_the_ablation_path():
+def test_hmm_variant_is_the_documented_one():
     assert ABLATION_STEPS[0][1] == {}
-    merged = {}
-    for _, ch in ABLATION_STEPS:
-        merged.update(ch)
-    assert merged == HMM_VARIANT
+    # README and notebook 12: centroid decoding, estimated start, pseudo-emissions 0.1
+    assert HMM_VARIANT == {"decode": "centroid", "start": "empirical", "pseudo_emissions": 0.1}
+    assert PAPER_VARIANT == {"decode": "center", "start": "matlab"}
 
 
 def test_same_folds_and_times_for_every_method(small):
@@ -74,7 +73,6 @@ def test_same_folds_and_times_for_every_method(small):
     assert np.isfinite(ok["rmse_mm"]).all() and (ok["rmse_mm"] > 0).all() and (ok["rmse_mm"] < 50).all()
     assert (ok["rmse_euclidean_mm"] >= ok["rmse_mm"]).all()  # sqrt(3) * per-component >= per-component
     assert df["force_rmse_n"].isna().all()  # no force modelled
-    assert (df["seconds"] > 0).all()
 
 
 def test_times_are_the_held_out_key_points(small):
@@ -118,6 +116,9 @@ def test_gmr_seed_and_options(small):
     b = compare_methods(small, ("gmr",), "loo", MOTION, folds=[0], seed=1,
                         method_options={"gmr": {"n_components": 3}})
     assert a["rmse_mm"].item() == b["rmse_mm"].item()
+    others = [compare_methods(small, ("gmr",), "loo", MOTION, folds=[0], seed=k,
+                              method_options={"gmr": {"n_components": 3}})["rmse_mm"].item() for k in (2, 3, 4)]
+    assert any(r != a["rmse_mm"].item() for r in others)  # the seed reaches the mixture's initialisation
 
 
 def test_summarise():

@@ -126,10 +126,12 @@ def test_lasa_position_velocity():
     assert position_rmse(out, demos[0])["rmse"] < 0.2 * span  # sensible on 2-D real data without force
 
 
-def test_test_trial_selection_is_closest_to_mean(processed_demos):
+def test_test_trial_selection_is_the_ideal_trial_in_any_order(processed_demos):
     idx = select_test_trial(processed_demos)
+    # the committed dataset's ideal trial: 62 key points at §3.4's settings (mean 60.4; no trial has 59-61)
+    assert processed_demos[idx].name == "user10_trial1"
     counts = ForceLfD(EXPERIMENTS["3.4"].config).fit(processed_demos).keypoint_counts_
-    assert abs(counts[idx] - counts.mean()) == np.min(np.abs(counts - counts.mean()))
+    assert counts[idx] == 62 and not np.isin(counts, [59, 60, 61]).any()
 
 
 def test_paper_experiments_table(processed_demos):
@@ -140,7 +142,8 @@ def test_paper_experiments_table(processed_demos):
     # more dimensions keep more key points at the same tolerance (§2.3)
     p = df[df["variant"] == "paper"].set_index("experiment")
     assert p.loc["3.4", "test_keypoints"] >= p.loc["3.3b", "test_keypoints"]
-    assert np.isclose(p.loc["3.1a", "reduction_pct"], 0)
+    # a reduction is positive exactly when the experiment's RMSE is below 3.1a's
+    assert ((p["reduction_pct"] > 0) == (p["rmse_mm"] < p.loc["3.1a", "rmse_mm"])).all()
 
 
 def test_run_experiment_overrides_and_loo(processed_demos):

@@ -35,7 +35,7 @@ from conftest import HEADER, RAW, synthetic_csv, write_folder
 from forcelfd import ForceLfD, ForceLfDError, PipelineConfig, PreprocessConfig, hmm, load_demonstrations
 from forcelfd.atomic import atomic_write
 from forcelfd.cli import main
-from forcelfd.data import load_metadata, read_trial_csv
+from forcelfd.dataset_io import load_metadata, read_trial_csv
 
 BAD = Path(__file__).resolve().parent / "data" / "bad"
 PREFIX = "forcelfd: error: "

@@ -18,7 +18,7 @@ import pytest
 import forcelfd
 from forcelfd import ForceLfDError, load_demonstrations, preprocess
 from forcelfd.cli import main
-from forcelfd.data import load_metadata
+from forcelfd.dataset_io import load_metadata
 from forcelfd.simulate import (
     CSV_DECIMALS,
     SCENARIOS,

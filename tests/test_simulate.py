@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from forcelfd import ForceLfDError, load_demonstrations
-from forcelfd.data import load_metadata
+from forcelfd.dataset_io import load_metadata
 from forcelfd.simulate import (
     CSV_DECIMALS,
     SimulationConfig,

@@ -15,7 +15,7 @@ import pytest
 from conftest import REPO, synthetic_csv, write_folder
 from forcelfd import ForceLfD, ForceLfDError, PipelineConfig, load_demonstrations
 from forcelfd.cli import main
-from forcelfd.data import load_metadata, read_trial_csv
+from forcelfd.dataset_io import load_metadata, read_trial_csv
 from forcelfd.trajectory import MAX_DENSE_SAMPLES, dense_trajectory
 
 N_TRIALS = 6

@@ -1,14 +1,15 @@
-"""Small analyses behind the notebooks 01–05: dataset statistics, task schematic, sensor axes, contact crop
-check, key points per dimension set and tolerance, codebook size, jumps of a generated trajectory.
+"""Analyses of the demonstrations themselves (notebooks 01, 02, 06): dataset statistics, the task schematic, the
+spread between demonstrators, the sensor axes, the contact crop, the filter, the press and its timing.
 
-Every function takes package objects (demonstrations, configurations, fitted models) and returns plain numbers,
-dicts or DataFrames, so that the notebooks only call, plot and explain.
+Every function takes package objects (demonstrations, configurations) and returns plain numbers, dicts or
+DataFrames, so that the notebooks only call, plot and explain.  Time is the normalised time ``tau``; units are the
+data's (mm, mm/s, N, N·m).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import fields
 
 import numpy as np
@@ -18,50 +19,28 @@ from .data import MAGNITUDES, Demonstration, RigidTransform
 from .errors import ForceLfDError
 from .pipeline import ForceLfD, PipelineConfig
 from .preprocess import PreprocessConfig, preprocess
-from .simplify import max_deviation, simplify
 
 __all__ = [
-    "DIMENSION_SETS",
+    "axis_spread",
     "closest_length_index",
-    "codebook_report",
-    "columns_of",
     "contact_crop_table",
     "crossing_times",
     "dataset_statistics",
+    "feature_columns",
     "filter_effect",
-    "keypoint_table",
+    "fraction_in_window",
     "path_deviation",
     "path_direction",
-    "path_jumps",
+    "peak_times",
     "platform_schematic",
-    "reduction_pct",
+    "position_extent_mm",
     "sensor_frame_report",
 ]
 
-#: The four dimension sets of the paper's Fig. 3b, in order: label -> magnitudes.
-DIMENSION_SETS: dict[str, tuple[str, ...]] = {
-    "position (3-D)": ("position",),
-    "+ velocity (6-D)": ("position", "velocity"),
-    "+ force (9-D)": ("position", "velocity", "force"),
-    "+ torque (12-D)": ("position", "velocity", "force", "torque"),
-}
 
-
-def columns_of(magnitudes: Sequence[str]) -> tuple[str, ...]:
-    """The columns of some magnitudes, in canonical order: ``("position", "force")`` -> ``("x", ..., "fz")``."""
-    if isinstance(magnitudes, str):
-        magnitudes = (magnitudes,)
-    bad = [m for m in magnitudes if m not in MAGNITUDES]
-    if bad:
-        raise ForceLfDError(f"unknown magnitude(s) {bad!r}; expected some of {', '.join(MAGNITUDES)}")
-    return tuple(c for m in MAGNITUDES if m in magnitudes for c in MAGNITUDES[m])
-
-
-# ------------------------------------------------------------------------------------------- §2.1 dataset
 def _stats(values: Sequence[float]) -> dict[str, float]:
     v = np.asarray(values, dtype=float)
     return {"min": float(v.min()), "mean": float(v.mean()), "max": float(v.max())}
-
 
 def dataset_statistics(
     demos: Sequence[Demonstration],
@@ -115,14 +94,12 @@ def dataset_statistics(
             out[key] = {c: [float(vals[:, j].min()), float(vals[:, j].max())] for j, c in enumerate(MAGNITUDES[mag])}
     return out
 
-
 def closest_length_index(demos: Sequence[Demonstration], target: float) -> int:
     """Index of the demonstration whose number of samples is closest to ``target`` (the first on ties)."""
     n = np.array([d.n_samples for d in demos], dtype=float)
     if n.size == 0:
         raise ForceLfDError("closest_length_index: no demonstrations")
     return int(np.argmin(np.abs(n - float(target))))
-
 
 def _simulation_config(config: Mapping | None):
     from .simulate import SimulationConfig
@@ -133,7 +110,6 @@ def _simulation_config(config: Mapping | None):
         return config
     known = {f.name for f in fields(SimulationConfig)}
     return SimulationConfig.from_dict({k: v for k, v in dict(config).items() if k in known})
-
 
 def platform_schematic(config: Mapping | None = None, n_points: int = 400) -> dict:
     """The simulated task's geometry (paper Fig. 2b) in the platform frame, from the simulator's constants.
@@ -155,11 +131,11 @@ def platform_schematic(config: Mapping | None = None, n_points: int = 400) -> di
         horizontal direction to the left of travel; ``sensor_origin_mm`` (3,); ``sensor_axes`` (3, 3) whose
         columns are the sensor x, y, z axes in the platform frame; ``length_mm`` and ``height_mm``.
     """
-    from .simulate import _frames, _Geometry
+    from .simulate import PlatformGeometry, platform_frames
 
     cfg = _simulation_config(config)
-    geo = _Geometry(cfg)
-    _, s2p = _frames(cfg, geo)
+    geo = PlatformGeometry(cfg)
+    _, s2p = platform_frames(cfg, geo)
     s = np.linspace(0.0, geo.length, int(n_points))
     p, _, _ = geo.surface(s, np.zeros_like(s))
     path = pd.DataFrame({"s_mm": s, "x": p[:, 0], "y": p[:, 1], "z": p[:, 2]})
@@ -177,7 +153,6 @@ def platform_schematic(config: Mapping | None = None, n_points: int = 400) -> di
         "height_mm": float(cfg.obstacle_height_mm),
     }
 
-
 def path_direction(demos: Sequence[Demonstration]) -> np.ndarray:
     """Mean direction of travel in the platform plane, shape (3,) (unit, z = 0), from preprocessed demonstrations.
 
@@ -194,7 +169,6 @@ def path_direction(demos: Sequence[Demonstration]) -> np.ndarray:
         raise ForceLfDError("path_direction: no demonstration moves in the platform plane")
     m = np.mean(vecs, axis=0)
     return m / np.linalg.norm(m)
-
 
 def path_deviation(demos: Sequence[Demonstration], schematic: Mapping) -> pd.DataFrame:
     """How far each preprocessed demonstration strays from the drawn path of :func:`platform_schematic`.
@@ -226,11 +200,9 @@ def path_deviation(demos: Sequence[Demonstration], schematic: Mapping) -> pd.Dat
                      "start_along_mm": float(along[0]), "end_along_mm": float(along[-1])})
     return pd.DataFrame(rows)
 
-
 def _angle_deg(u: np.ndarray, v: np.ndarray) -> float:
     c = float(np.dot(u, v) / (np.linalg.norm(u) * np.linalg.norm(v)))
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
-
 
 def sensor_frame_report(
     sensor_to_platform: RigidTransform, direction: np.ndarray, normal: Sequence[float] = (0.0, 0.0, 1.0)
@@ -265,6 +237,7 @@ def sensor_frame_report(
 
 
 # ------------------------------------------------------------------------------------------- §2.2 cropping
+
 def contact_crop_table(
     demos: Sequence[Demonstration],
     config: PreprocessConfig | None = None,
@@ -303,7 +276,6 @@ def contact_crop_table(
         rows.append(row)
     return pd.DataFrame(rows)
 
-
 def filter_effect(raw: np.ndarray, filtered: np.ndarray, columns: Sequence[str]) -> pd.DataFrame:
     """What a smoothing filter removed from signals, per column.
 
@@ -334,7 +306,6 @@ def filter_effect(raw: np.ndarray, filtered: np.ndarray, columns: Sequence[str])
         "roughness_filtered": rough_f,
         "roughness_ratio": np.where(rough_r > 0, rough_f / np.where(rough_r > 0, rough_r, 1.0), 1.0),
     })
-
 
 def crossing_times(demos: Sequence[Demonstration], column: str, level: float) -> pd.DataFrame:
     """When each demonstration's ``column`` first rises above ``level``, in seconds and in normalised time.
@@ -373,113 +344,116 @@ def crossing_times(demos: Sequence[Demonstration], column: str, level: float) ->
 
 
 # ------------------------------------------------------------------------------------------- §2.3 key points
-def keypoint_table(
-    points_by_set: Mapping[str, np.ndarray],
-    tolerances: Sequence[float],
-    method: str = "douglas-peucker",
+
+_UNITS = {"position": "mm", "velocity": "mm/s", "force": "N", "torque": "N·m"}
+
+
+# ----------------------------------------------------------------------------------------------- helpers
+
+def feature_columns(obj: Demonstration | pd.DataFrame, magnitude_or_columns: str | Sequence[str]) -> list[str]:
+    """The columns of a magnitude present in ``obj`` (or the given columns, checked)."""
+    have = list(obj.columns)
+    if isinstance(magnitude_or_columns, str) and magnitude_or_columns in MAGNITUDES:
+        cols = [c for c in MAGNITUDES[magnitude_or_columns] if c in have]
+        if not cols:
+            raise ForceLfDError(f"no {magnitude_or_columns} columns in the data")
+        return cols
+    cols = [magnitude_or_columns] if isinstance(magnitude_or_columns, str) else list(magnitude_or_columns)
+    missing = [c for c in cols if c not in have]
+    if missing:
+        raise ForceLfDError(f"missing column(s) {', '.join(missing)}")
+    return cols
+
+def _tau_values(obj: Demonstration | pd.DataFrame, columns: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """``(tau, values)`` of a demonstration or a generated DataFrame; shapes (n,) and (n, len(columns))."""
+    if isinstance(obj, Demonstration):
+        return obj.tau, obj.get(list(columns))
+    if isinstance(obj, pd.DataFrame):
+        if "tau" not in obj.columns:
+            raise ForceLfDError("a trajectory DataFrame needs a 'tau' column (normalised time)")
+        return obj["tau"].to_numpy(dtype=float), obj[list(columns)].to_numpy(dtype=float)
+    raise ForceLfDError(f"expected a Demonstration or a DataFrame, got {type(obj).__name__}")
+
+def _name(obj: Demonstration | pd.DataFrame, i: int) -> str:
+    return obj.name if isinstance(obj, Demonstration) and obj.name else str(i)
+
+
+# ------------------------------------------------------------------------------------------- §3.2 press
+
+def peak_times(
+    trajectories: Iterable[Demonstration | pd.DataFrame], magnitude: str | Sequence[str] = "force"
 ) -> pd.DataFrame:
-    """Key points kept by a simplifier for several dimension sets of one trajectory and several tolerances.
+    """Where each trajectory's interaction peaks: the sample of largest vector norm of ``magnitude``.
 
     Parameters
     ----------
-    points_by_set : mapping of str to ndarray, shape (n_points, n_dims)
-        Label -> the trajectory in those dimensions (normalised units), all with the same ``n_points``.
-    tolerances : sequence of float
-        Simplification tolerances (normalised units; an area for Visvalingam–Whyatt).
-    method : str
-        ``"douglas-peucker"`` or ``"visvalingam-whyatt"`` (see :func:`forcelfd.simplify.simplify`).
+    trajectories : iterable of Demonstration or DataFrame
+        Preprocessed demonstrations and/or generated trajectories (with a ``tau`` column).
+    magnitude : str or sequence of str
+        A magnitude (``"force"``: the norm ``|F|`` over its axes) or explicit columns (``["fx", "fy"]``).
 
     Returns
     -------
     DataFrame
-        One row per (set, tolerance): ``dimensions, n_dims, tolerance, n_points, n_kept, first_last_kept,
-        max_deviation`` (largest distance of a dropped point to its bracketing kept points' line, normalised
-        units, :func:`forcelfd.simplify.max_deviation`) and ``kept`` (the kept row indices, a list).
+        One row per trajectory: ``trial``, ``n_samples``, ``peak_index`` (row of the peak), ``peak_tau``
+        (its normalised time, 0-1) and ``peak_value`` (the norm there, in the magnitude's unit).
     """
     rows = []
-    for label, X in points_by_set.items():
-        X = np.asarray(X, dtype=float)
-        for tol in tolerances:
-            kept = simplify(X, float(tol), method=method)
-            rows.append({
-                "dimensions": label, "n_dims": int(X.shape[1]), "tolerance": float(tol), "n_points": int(X.shape[0]),
-                "n_kept": int(kept.size), "first_last_kept": bool(kept[0] == 0 and kept[-1] == X.shape[0] - 1),
-                "max_deviation": max_deviation(X, kept), "kept": kept.tolist(),
-            })
+    for i, obj in enumerate(trajectories):
+        cols = feature_columns(obj, magnitude)
+        tau, vals = _tau_values(obj, cols)
+        if tau.size == 0:
+            raise ForceLfDError(f"{_name(obj, i)}: empty trajectory")
+        norm = np.linalg.norm(vals, axis=1)
+        k = int(np.argmax(norm))
+        rows.append({"trial": _name(obj, i), "n_samples": int(tau.size), "peak_index": k,
+                     "peak_tau": float(tau[k]), "peak_value": float(norm[k])})
+    if not rows:
+        raise ForceLfDError("no trajectories given")
     return pd.DataFrame(rows)
 
+def fraction_in_window(tau: np.ndarray | Sequence[float], window: Sequence[float] = (1 / 3, 2 / 3)) -> float:
+    """Fraction of the normalised times ``tau`` (shape (n,)) inside the closed ``window = (lo, hi)``."""
+    tau = np.asarray(tau, dtype=float)
+    lo, hi = (float(v) for v in window)
+    if tau.size == 0:
+        raise ForceLfDError("no times given")
+    if not lo <= hi:
+        raise ForceLfDError(f"window must be (lo, hi) with lo <= hi, got {tuple(window)}")
+    return float(np.mean((tau >= lo) & (tau <= hi)))
 
-# ------------------------------------------------------------------------------------------- §2.4–2.6 model
-def codebook_report(model: ForceLfD) -> dict:
-    """Size of a fitted model's codebook beside the number of possible combinations (paper §2.4–2.5).
-
-    Returns
-    -------
-    dict
-        ``n_states`` (observed codes), ``n_possible`` (product of the resolutions, an exact int), ``log10_possible``,
-        ``fraction_used`` (n_states / n_possible), ``n_training_keypoints``, ``keypoints_per_state`` (mean),
-        ``singleton_states`` (states seen once in training), ``n_time_groups``, ``shortest_training_sequence``.
-    """
-    cb = model.codebook_
-    res = [int(g) for g in np.asarray(cb.resolution)]
-    n_possible = math.prod(res)
-    n_kp = int(np.sum(cb.counts_))
-    return {
-        "n_states": cb.n_states_,
-        "n_possible": n_possible,
-        "log10_possible": math.log10(n_possible),
-        "fraction_used": cb.n_states_ / n_possible,
-        "n_training_keypoints": n_kp,
-        "keypoints_per_state": n_kp / cb.n_states_,
-        "singleton_states": int(np.sum(cb.counts_ == 1)),
-        "n_time_groups": int(model.n_time_groups_),
-        "shortest_training_sequence": int(np.min(model.keypoint_counts_)),
-    }
-
-
-# ------------------------------------------------------------------------------------------- §3 results
-def path_jumps(points: np.ndarray, factor: float = 3.0) -> dict:
-    """Step lengths of a point sequence and how many are "jumps" (longer than ``factor`` × the median step).
-
-    Parameters
-    ----------
-    points : ndarray, shape (n, k)
-        E.g. generated positions [mm], in generation order.
-    factor : float
-        A step is a jump when longer than ``factor`` times the median step.
+def axis_spread(demos: Sequence[Demonstration], magnitude: str) -> pd.DataFrame:
+    """How much each axis of a magnitude varies, over all the demonstrations.
 
     Returns
     -------
-    dict
-        ``median_step``, ``max_step`` (units of ``points``), ``n_jumps``, ``n_steps``, ``n_zero_steps``
-        (consecutive identical points, e.g. the same state decoded twice).
+    DataFrame
+        Indexed by axis column (e.g. ``fx, fy, fz``), with ``pooled_std`` (standard deviation over every sample
+        of every trial), ``within_trial_std`` (mean over trials of each trial's standard deviation),
+        ``within_trial_range`` (mean over trials of max - min) and ``unit``.  Values in the magnitude's unit.
     """
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[0] < 2:
-        raise ForceLfDError("path_jumps: need an array of shape (n >= 2, k)")
-    steps = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    med = float(np.median(steps))
-    return {"median_step": med, "max_step": float(steps.max()), "n_jumps": int(np.sum(steps > factor * med)),
-            "n_steps": int(steps.size), "n_zero_steps": int(np.sum(steps == 0))}
+    if magnitude not in MAGNITUDES:
+        raise ForceLfDError(f"unknown magnitude {magnitude!r}: expected one of {', '.join(MAGNITUDES)}")
+    demos = list(demos)
+    if not demos:
+        raise ForceLfDError("no demonstrations given")
+    cols = feature_columns(demos[0], magnitude)
+    per = [d.get(cols) for d in demos]
+    pooled = np.vstack(per)
+    return pd.DataFrame(
+        {
+            "pooled_std": pooled.std(axis=0),
+            "within_trial_std": np.mean([p.std(axis=0) for p in per], axis=0),
+            "within_trial_range": np.mean([np.ptp(p, axis=0) for p in per], axis=0),
+            "unit": _UNITS[magnitude],
+        },
+        index=pd.Index(cols, name="axis"),
+    )
 
 
-def reduction_pct(base: float, new: float) -> float:
-    """Relative reduction from ``base`` to ``new`` in percent, ``100 (1 - new / base)`` (as the paper reports)."""
-    if not base or not np.isfinite(base):
-        raise ForceLfDError(f"reduction_pct: base must be a finite non-zero number, got {base!r}")
-    return 100.0 * (1.0 - float(new) / float(base))
+# ------------------------------------------------------------------------------- §3.4 key-point density
 
-
-def reduction_from_pct(baseline, new):
-    """Relative reduction from ``baseline`` to ``new`` in percent, ``100 (1 - new / baseline)``.
-
-    The argument order is in the name: *from* the baseline *to* the new value (positive = ``new`` is lower, as
-    the paper reports its RMSE reductions).  Scalars give a float; arrays or Series broadcast.
-    """
-    base = np.asarray(baseline, dtype=float)
-    if np.any(~np.isfinite(base)) or np.any(base == 0):
-        raise ForceLfDError(f"reduction_from_pct: baseline must be finite and non-zero, got {baseline!r}")
-    out = 100.0 * (1.0 - np.asarray(new, dtype=float) / base)
-    if isinstance(new, pd.Series):
-        return pd.Series(out, index=new.index, name=new.name)
-    return float(out) if np.ndim(out) == 0 else out
+def position_extent_mm(demo: Demonstration) -> float:
+    """Diagonal of a demonstration's position bounding box [mm] (a scale for judging a position RMSE)."""
+    p = demo.get("position")
+    return float(np.linalg.norm(np.ptp(p, axis=0)))

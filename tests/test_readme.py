@@ -1,0 +1,47 @@
+"""README.md's generated sections agree with the committed full-run records in results/."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from forcelfd import ForceLfDError
+from forcelfd.paths import repo_root
+from forcelfd.readme import SECTIONS, render, section_text, stale_sections, update_section
+
+ROOT = repo_root()
+
+
+def test_readme_agrees_with_the_committed_records():
+    stale = stale_sections(ROOT / "README.md", ROOT / "results")
+    assert not stale, (f"README.md sections {stale} disagree with results/*.json: run 'forcelfd reproduce' (full) "
+                       "and commit README.md with results/")
+
+
+@pytest.mark.parametrize("name", list(SECTIONS))
+def test_every_section_has_its_committed_full_run_record(name):
+    stems = SECTIONS[name][0]
+    for stem in (stems,) if isinstance(stems, str) else stems:
+        record = json.loads((ROOT / "results" / f"{stem}.json").read_text(encoding="utf-8"))
+        assert not record.get("reduced", False), f"results/{stem}.json is a reduced run"
+    assert render(name, ROOT / "results")
+
+
+def test_a_changed_number_is_detected(tmp_path):
+    readme = tmp_path / "README.md"
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    readme.write_text(text, encoding="utf-8")
+    table = section_text(text, "paper-table")
+    assert "| 3.1a |" in table
+    tampered = table.replace("| 0.44 |", "| 0.45 |", 1)
+    assert tampered != table
+    update_section(readme, "paper-table", tampered)
+    assert stale_sections(readme, ROOT / "results") == ["paper-table"]
+
+
+def test_missing_markers_are_a_clear_error(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("# no sections\n", encoding="utf-8")
+    with pytest.raises(ForceLfDError, match="paper-table"):
+        stale_sections(readme, ROOT / "results")
