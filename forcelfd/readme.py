@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
@@ -29,7 +28,7 @@ from .atomic import atomic_write
 from .errors import ForceLfDError
 
 __all__ = ["SECTIONS", "benchmark_section", "collect_records", "render", "stale_sections", "update_readme",
-           "update_section"]
+           "update_section", "without_timings"]
 
 
 def _markers(name: str) -> tuple[str, str]:
@@ -170,7 +169,8 @@ def render(name: str, results: str | os.PathLike[str]) -> str:
 def collect_records(processed: str | os.PathLike[str], results: str | os.PathLike[str],
                     notebooks: list[str] | None = None) -> list[Path]:
     """Copy the full-run record of every section's notebook (``record_full.json``, else ``record.json`` when the
-    notebook has no reduced mode) from ``processed/<notebook>/`` to ``results/<notebook>.json``."""
+    notebook has no reduced mode) from ``processed/<notebook>/`` to ``results/<notebook>.json``, without its
+    timings (:func:`without_timings`)."""
     out = []
     Path(results).mkdir(parents=True, exist_ok=True)
     for stem in dict.fromkeys(s for name in SECTIONS for s in _stems(name)):
@@ -180,9 +180,21 @@ def collect_records(processed: str | os.PathLike[str], results: str | os.PathLik
         src = folder / "record_full.json" if (folder / "record_full.json").is_file() else folder / "record.json"
         if src.is_file() and not _read(src).get("reduced", False):
             dst = Path(results) / f"{stem}.json"
-            shutil.copyfile(src, dst)
+            with atomic_write(dst, "w", encoding="utf-8") as fh:
+                json.dump(without_timings(_read(src)), fh, indent=2, sort_keys=True)
+                fh.write("\n")
             out.append(dst)
     return out
+
+
+def without_timings(record: object) -> object:
+    """``record`` without its wall-clock entries (keys ending in ``seconds``), recursively: the committed records
+    then change only when a result does."""
+    if isinstance(record, Mapping):
+        return {k: without_timings(v) for k, v in record.items() if not str(k).endswith("seconds")}
+    if isinstance(record, list):
+        return [without_timings(v) for v in record]
+    return record
 
 
 def update_readme(readme: str | os.PathLike[str], results: str | os.PathLike[str]) -> list[str]:

@@ -45,3 +45,11 @@ def test_missing_markers_are_a_clear_error(tmp_path):
     readme.write_text("# no sections\n", encoding="utf-8")
     with pytest.raises(ForceLfDError, match="paper-table"):
         stale_sections(readme, ROOT / "results")
+
+
+def test_committed_records_hold_no_timings():
+    from forcelfd.readme import without_timings
+
+    assert without_timings({"a": 1, "seconds": 2.0, "b": [{"fit_seconds": 1, "c": 3}]}) == {"a": 1, "b": [{"c": 3}]}
+    for path in sorted((ROOT / "results").glob("*.json")):
+        assert "seconds" not in path.read_text(encoding="utf-8"), f"{path.name} holds timings (they change every run)"
