@@ -5,16 +5,28 @@ one under the test suite: ``forcelfd.paths.quick_mode()`` reads ``FORCELFD_QUICK
 nbval starts any kernel (kernels inherit the environment).  ``forcelfd reproduce`` and JupyterLab leave it
 unset and run the full analysis.  An explicit ``FORCELFD_QUICK=0`` in the environment is respected.
 
-Under pytest-xdist (the README's test command runs ``-n auto --dist loadfile``: every file, notebooks included,
-runs whole in one worker) each worker writes the quick-mode default outputs into its own folder,
-``_build/quick/<worker>/{processed,figures}`` (``FORCELFD_QUICK_OUT``, :data:`forcelfd.paths.QUICK_OUT_ENV`,
-inherited by the notebook kernels it starts), so that no two workers write or read the same file; a serial run
-keeps ``data/processed/quick`` and ``_build/quick/figures``.  Temporary folders (``tmp_path``) are per worker
-already.
+Parallel runs (the README's test command: ``pytest --nbval-lax -n auto --dist loadgroup tests notebooks``):
+
+* each pytest-xdist worker writes the quick-mode default outputs into its own folder,
+  ``_build/quick/<worker>/{processed,figures}`` (``FORCELFD_QUICK_OUT``, :data:`forcelfd.paths.QUICK_OUT_ENV`,
+  inherited by the notebook kernels it starts), so that no two workers write or read the same file; a serial
+  run keeps ``data/processed/quick`` and ``_build/quick/figures``.  Temporary folders (``tmp_path``) are per
+  worker already;
+* every notebook runs whole in one worker (its cells share one kernel), and so does every test file, except
+  the files in :data:`SPLIT` — independent tests with cheap set-up, mostly command-line subprocesses — whose
+  tests are handed out one by one;
+* the work is handed out longest first (:data:`SERIAL_SECONDS`, measured), so that no long file starts last
+  while the other worker idles (xdist's own reordering, by number of tests, is switched off).
+
+A serial run keeps the collection order.
 """
+
+from __future__ import annotations
 
 import os
 from pathlib import Path
+
+import pytest
 
 os.environ.setdefault("FORCELFD_QUICK", "1")
 
@@ -23,3 +35,42 @@ if _WORKER:
     _base = os.environ.get("FORCELFD_QUICK_OUT", "").strip() or str(Path(__file__).resolve().parent / "_build/quick")
     if Path(_base).name != _WORKER:
         os.environ["FORCELFD_QUICK_OUT"] = str(Path(_base) / _WORKER)
+
+#: Seconds per file of a serial run (2026-12-15, a shared 2-core machine); only the order they give matters.
+#: Files not listed count :data:`DEFAULT_SECONDS`.
+SERIAL_SECONDS: dict[str, float] = {
+    "tests/test_full_runs.py": 410, "tests/test_robustness.py": 216, "tests/test_cli.py": 60,
+    "tests/test_sweep.py": 43, "tests/test_bench.py": 23, "tests/test_browser.py": 20,
+    "notebooks/12_method_comparison.ipynb": 17, "tests/test_notebooks.py": 16,
+    "notebooks/11_sensitivity_analysis.ipynb": 15, "notebooks/14_benchmark.ipynb": 14,
+    "notebooks/13_lasa_benchmark.ipynb": 11, "tests/test_output_safety.py": 10, "tests/test_simplify.py": 8,
+    "tests/test_user_journeys.py": 8, "tests/test_evaluation.py": 8,
+    "notebooks/02_preprocessing_normalisation.ipynb": 7, "notebooks/08_motion_full_force_torque.ipynb": 6,
+    "notebooks/04_codebook_hmm.ipynb": 5, "notebooks/03_keypoint_simplification.ipynb": 5,
+    "notebooks/05_motion_only.ipynb": 5, "tests/test_explore.py": 4,
+}
+DEFAULT_SECONDS = 3.0
+#: Files whose tests are independent and cheap to set up: handed out test by test under ``--dist loadgroup``.
+SPLIT: frozenset[str] = frozenset({
+    "tests/test_full_runs.py", "tests/test_robustness.py", "tests/test_cli.py", "tests/test_sweep.py",
+    "tests/test_output_safety.py",
+})
+
+
+def _file(item: pytest.Item) -> str:
+    return item.nodeid.split("::", 1)[0]
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if getattr(config.option, "dist", "no") == "loadgroup" and hasattr(config.option, "loadscopereorder"):
+        config.option.loadscopereorder = False  # keep the longest-first order below
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist reads the xdist_group marks
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if not _WORKER:
+        return
+    for item in items:
+        if _file(item) not in SPLIT:
+            item.add_marker(pytest.mark.xdist_group(_file(item)))
+    items.sort(key=lambda item: -SERIAL_SECONDS.get(_file(item), DEFAULT_SECONDS))  # stable: files stay in order

@@ -62,6 +62,7 @@ __all__ = [
     "machine_info",
     "nd_line_distance",
     "paper_like_demos",
+    "read_rows",
     "run_suite",
     "smooth_plus_noise",
 ]
@@ -880,3 +881,17 @@ def rows_to_frame(rows: Sequence[BenchRow]):
     import pandas as pd
 
     return pd.DataFrame([asdict(r) for r in rows])
+
+
+def read_rows(path: str | os.PathLike[str]) -> list[BenchRow]:
+    """The rows of a CSV written by ``forcelfd bench --out`` (e.g. to regenerate the README's table from it)."""
+    import pandas as pd
+
+    df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    text = {"case", "description", "reference", "agree", "target", "met", "note", "sizes"}
+    rows = []
+    for rec in df.to_dict("records"):
+        kw = {k: ("" if pd.isna(v) else str(v)) if k in text else float(v) for k, v in rec.items()
+              if k in BenchRow.__dataclass_fields__}
+        rows.append(BenchRow(**kw))
+    return rows

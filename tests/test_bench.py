@@ -32,7 +32,18 @@ def quick_run(tmp_path_factory):
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         status = main(["bench", "--quick", "--out", str(out)])
-    return status, buf.getvalue(), pd.read_csv(out, keep_default_na=False, na_values=[""])
+    df = pd.read_csv(out, keep_default_na=False, na_values=[""])
+    df.attrs["path"] = out
+    return status, buf.getvalue(), df
+
+
+def test_rows_read_back_from_the_csv(quick_run):
+    _, text, df = quick_run
+    rows = bench.read_rows(df.attrs["path"])
+    assert [r.case for r in rows] == list(df["case"])
+    table = bench.format_table(rows)
+    assert table.splitlines()[0] in text and table.endswith(bench.QUICK_NOTE)  # the table as printed
+    assert bench.format_table(rows, markdown=True).startswith("| case | ours [s] |")
 
 
 def test_quick_table_has_every_case_and_column(quick_run):
