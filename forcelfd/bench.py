@@ -484,8 +484,8 @@ def case_dp_kernel(sizes: Sizes) -> list[BenchRow]:
         _DP_LARGE_TIMES[0.001] = (c_np, c_nb)
     c_np, c_nb = _DP_LARGE_TIMES[0.001]
     saving = c_np - c_nb
-    _kernel_startup(None)  # make sure the cache is warm
-    warm = min((_kernel_startup(None) for _ in range(max(1, sizes.repeat))), key=lambda r: r["load"])
+    probes = [_kernel_startup(None) for _ in range(1 if sizes.quick else 1 + sizes.repeat)]
+    warm = min(probes[-max(1, len(probes) - 1):], key=lambda r: r["load"])  # the first one may fill the cache
     if sizes.quick:  # compiling takes seconds: measured at the full sizes only
         cold = {"import_numba": math.nan, "load": math.nan}
     else:
