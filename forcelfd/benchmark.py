@@ -33,7 +33,7 @@ import pandas as pd
 
 from .data import Demonstration
 from .errors import ForceLfDError
-from .evaluation import GIVEN, SPLITS, cross_validate
+from .evaluation import GIVEN, SPLITS, cross_validate, failed_mask
 from .pipeline import PipelineConfig
 from .presets import EXPERIMENTS
 
@@ -223,10 +223,6 @@ def run_benchmark(
     return df
 
 
-def _failed(df: pd.DataFrame) -> pd.Series:
-    return df["error"].fillna("").astype(str) != ""
-
-
 def summarise(folds: pd.DataFrame, metrics: Sequence[str] = SUMMARY_METRICS) -> pd.DataFrame:
     """Per dataset × split × given × method: mean, sd and folds of every metric, and paired differences.
 
@@ -245,7 +241,7 @@ def summarise(folds: pd.DataFrame, metrics: Sequence[str] = SUMMARY_METRICS) -> 
     if not isinstance(folds, pd.DataFrame) or not need <= set(folds.columns):
         raise ForceLfDError(f"summarise expects the folds table of run_benchmark (columns {', '.join(sorted(need))})")
     metrics = [m for m in metrics if m in folds.columns]
-    ok = folds[~_failed(folds)].copy()
+    ok = folds[~failed_mask(folds)].copy()
     ok["key"] = ok["subset"].astype(str) + "#" + ok["fold"].astype(str)
     rows = []
     order = list(dict.fromkeys(folds["method"]))
@@ -253,7 +249,7 @@ def summarise(folds: pd.DataFrame, metrics: Sequence[str] = SUMMARY_METRICS) -> 
         gok = ok[(ok["dataset"] == ds) & (ok["split"] == split) & (ok["given"] == given)]
         present = [m for m in order if m in set(g["method"])]
         out = {m: {"dataset": ds, "split": split, "given": given, "method": m,
-                   "n": int((g["method"] == m).sum()), "failed": int(_failed(g[g["method"] == m]).sum())}
+                   "n": int((g["method"] == m).sum()), "failed": int(failed_mask(g[g["method"] == m]).sum())}
                for m in present}
         for metric in metrics:
             wide = gok.pivot_table(index="key", columns="method", values=metric, aggfunc="first")

@@ -243,11 +243,10 @@ def cmd_evaluate(args) -> int:
     print(_used(args, applied))
     if args.methods:
         from .compare import compare_methods, summarise
+        from .evaluation import check_every_method_ran
 
         df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg, given=args.given)
-        for m, g in df.groupby("method", sort=False):
-            if (g["error"].fillna("").astype(str) != "").all():
-                raise ForceLfDError(f"method {m!r} failed on every fold: {g['error'].iloc[0]}")
+        check_every_method_ran(df)
         _write_csv(df, args.out)
         summary = summarise(df)
         print(f"given: {args.given}; rmse_mm is the per-axis position RMSE, rmse_euclidean_mm the Euclidean one")
@@ -292,10 +291,10 @@ def cmd_benchmark(args) -> int:
 
     folds = run_benchmark(args.datasets, args.methods, given=args.given, splits=args.split, n_jobs=args.jobs,
                           seed=args.seed, progress=not args.no_progress, lasa_shapes=args.lasa_shapes)
-    failed = folds[folds["error"].fillna("").astype(str) != ""]
-    for m, g in folds.groupby("method", sort=False):
-        if len(g) and (g["error"].fillna("").astype(str) != "").all():
-            raise ForceLfDError(f"method {m!r} failed on every fold: {g['error'].iloc[0]}")
+    from .evaluation import check_every_method_ran, failed_mask
+
+    failed = folds[failed_mask(folds)]
+    check_every_method_ran(folds)
     summary = summarise(folds)
     paths = write_benchmark(args.out, folds, summary)
     print(summary_markdown(summary))

@@ -311,7 +311,7 @@ def summarise(df: pd.DataFrame, metrics: Sequence[str] = ("rmse_mm", "rmse_eucli
     out = pd.concat([g.mean().add_suffix("_mean"), g.std(ddof=1).add_suffix("_std")], axis=1)
     out = out[[f"{m}_{s}" for m in metrics for s in ("mean", "std")]]
     out["n"] = df.groupby("method", sort=False).size()
-    failed = _failed(df)
+    failed = failed_mask(df)
     out["failed"] = failed.groupby(df["method"], sort=False).sum().astype(int)
     return out.loc[order]
 
@@ -368,13 +368,6 @@ def compare_datasets(
     return pd.concat(parts, ignore_index=True)
 
 
-def _failed(df: pd.DataFrame) -> pd.Series:
-    """Boolean per row: the method failed on that fold (a non-empty ``error``; none without the column)."""
-    if "error" not in df.columns:
-        return pd.Series(False, index=df.index)
-    return failed_mask(df)
-
-
 def _check_folds_table(df: pd.DataFrame, metric: str, where: str) -> list[str]:
     need = {"method", "test_index", metric}
     if not isinstance(df, pd.DataFrame) or not need <= set(df.columns):
@@ -405,7 +398,7 @@ def summarise_datasets(df: pd.DataFrame, metric: str = "rmse_mm") -> pd.DataFram
         raise ForceLfDError("summarise_datasets expects a 'dataset' column (the result of compare_datasets)")
     methods = list(dict.fromkeys(df["method"]))
     datasets = list(dict.fromkeys(df["dataset"]))
-    ok = ~_failed(df)
+    ok = ~failed_mask(df)
     table = df[ok].pivot_table(index="dataset", columns="method", values=metric, aggfunc="mean", sort=False)
     table = table.reindex(index=datasets, columns=methods)
     table.columns.name = None
@@ -439,7 +432,7 @@ def rank_methods(df: pd.DataFrame, metric: str = "rmse_mm", reference: str | Non
     keys = _check_folds_table(df, metric, "rank_methods")
     methods = list(dict.fromkeys(df["method"]))
     vals = df[metric].astype(float)
-    vals = vals.where(~_failed(df))
+    vals = vals.where(~failed_mask(df))
     try:
         wide = df.assign(_v=vals).set_index([*keys, "method"])["_v"].unstack("method").reindex(columns=methods)
     except ValueError:

@@ -63,6 +63,7 @@ __all__ = [
     "Fold",
     "Query",
     "cross_validate",
+    "check_every_method_ran",
     "failed_mask",
     "keypoint_times",
     "leave_one_trial_out",
@@ -199,8 +200,8 @@ def keypoint_times(train: Sequence[Demonstration], test: Demonstration, config=N
     return model.keypoints(test, cache=cache).tau
 
 
-def query_for(test: Demonstration, given: str, columns: Sequence[str] | None = None, *,
-              keypoint_tau: np.ndarray | None = None, n_points: int = DEFAULT_N_POINTS) -> Query:
+def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | None = None,
+              n_points: int = DEFAULT_N_POINTS) -> Query:
     """What a learner is given of the held-out trial ``test`` (see the module docstring).
 
     Parameters
@@ -209,8 +210,6 @@ def query_for(test: Demonstration, given: str, columns: Sequence[str] | None = N
         The preprocessed held-out trial.
     given : str
         One of :data:`GIVEN`.
-    columns : sequence of str, optional
-        Unused (kept for symmetry with the learners' ``columns_``): ``start`` holds every column of ``test``.
     keypoint_tau : ndarray, optional
         Required for ``keypoint-times``.
     n_points : int
@@ -254,8 +253,20 @@ def default_metrics(generated: pd.DataFrame, reference: Demonstration) -> dict[s
 
 
 def failed_mask(df: pd.DataFrame) -> pd.Series:
-    """True for the rows of a folds table whose learner failed on that fold (non-empty ``error``)."""
+    """True for the rows of a folds table whose learner failed on that fold (non-empty ``error``; none without the
+    column)."""
+    if "error" not in df.columns:
+        return pd.Series(False, index=df.index)
     return df["error"].fillna("").astype(str) != ""
+
+
+def check_every_method_ran(df: pd.DataFrame) -> None:
+    """Raise a :class:`ForceLfDError` with its first reason when a method failed on every fold of a folds table."""
+    failed = failed_mask(df)
+    for method, f in failed.groupby(df["method"], sort=False):
+        if len(f) and f.all():
+            raise ForceLfDError(f"method {method!r} failed on every fold: "
+                                f"{df.loc[f.index, 'error'].iloc[0]}")
 
 
 def _learners(learner) -> dict[str, TrajectoryLearner]:

@@ -182,6 +182,6 @@ class TrajectoryLearner(BaseEstimator):
                                 "training folds: use forcelfd.evaluation.cross_validate)")
         pre = getattr(self, "preprocess_config_", None)
         test = ensure_preprocessed([demo], pre, where="score")[0]
-        q = query_for(test, given, self.columns_)
+        q = query_for(test, given)
         gen = self.generate(q.tau, start=q.start)
         return -position_rmse(gen, test)["euclidean"]

@@ -93,7 +93,7 @@ ABLATION_STEPS: tuple[tuple[str, dict[str, object]], ...] = (
 #: :data:`ABLATION_STEPS` (the variant leave-one-out found best).  Each maps to the configuration changes it
 #: applies to a base configuration.
 VARIANTS: dict[str, dict] = {
-    "paper": {"decode": "center", "start": "matlab"},
+    "paper": dict(_PAPER),
     "forcelfd": {"decode": "centroid", "start": "empirical"},
     "hmm": {k: v for _, changes in ABLATION_STEPS for k, v in changes.items()},
 }

@@ -196,3 +196,14 @@ def test_benchmark_command(tmp_path, capsys):
     assert "given start" in (out / "summary.md").read_text() and "given start" in printed
     assert main(["benchmark", "--methods", "mean,lstm", "--out", str(tmp_path / "x")]) == 2
     assert "lstm" in capsys.readouterr().err
+
+
+def test_a_method_failing_on_every_fold_is_an_error():
+    from forcelfd.evaluation import check_every_method_ran, failed_mask
+
+    df = pd.DataFrame({"method": ["a", "a", "b", "b"], "error": ["", "fit: x", "fit: no", "generate: no"]})
+    assert failed_mask(df).tolist() == [False, True, True, True]
+    with pytest.raises(ForceLfDError, match="method 'b' failed on every fold: fit: no"):
+        check_every_method_ran(df)
+    check_every_method_ran(df[df["method"] == "a"])  # one fold ran: no error
+    assert not failed_mask(pd.DataFrame({"method": ["a"]})).any()
