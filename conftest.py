@@ -39,7 +39,7 @@ if _WORKER:
 #: Seconds per file of a serial run (2026-12-15, a shared 2-core machine); only the order they give matters.
 #: Files not listed count :data:`DEFAULT_SECONDS`.
 SERIAL_SECONDS: dict[str, float] = {
-    "tests/test_full_runs.py": 410, "tests/test_robustness.py": 216, "tests/test_cli.py": 60,
+    "tests/test_robustness.py": 216, "tests/test_cli.py": 60,
     "tests/test_sweep.py": 43, "tests/test_bench.py": 23, "tests/test_browser.py": 20,
     "notebooks/12_method_comparison.ipynb": 17, "tests/test_notebooks.py": 16,
     "notebooks/11_sensitivity_analysis.ipynb": 15, "notebooks/14_benchmark.ipynb": 14,
@@ -51,9 +51,10 @@ SERIAL_SECONDS: dict[str, float] = {
 }
 DEFAULT_SECONDS = 3.0
 #: Files whose tests are independent and cheap to set up: handed out test by test under ``--dist loadgroup``.
+#: Not tests/test_robustness.py: its module fixture starts every command-line case at once (in threads), and
+#: would do so in each worker that runs one of its tests.
 SPLIT: frozenset[str] = frozenset({
-    "tests/test_full_runs.py", "tests/test_robustness.py", "tests/test_cli.py", "tests/test_sweep.py",
-    "tests/test_output_safety.py",
+    "tests/test_cli.py", "tests/test_sweep.py", "tests/test_output_safety.py",
 })
 
 

@@ -23,7 +23,8 @@ peak memory where relevant, the issue's target and whether it is met).  The refe
     ``forcelfd benchmark``'s full grid run with one worker, against two; the numbers must be bit-identical.
 ``target <x> s``
     where the issue sets an absolute budget and there is nothing to compare with (a million states, the
-    end-to-end fit, an explorer update): the ratio is then budget / ours (> 1: within budget).
+    end-to-end fit, an explorer update, ``forcelfd reproduce``, the README's test command): the ratio is then
+    budget / ours (> 1: within budget).
 
 At ``--quick`` sizes the ratios are shown but no target is judged (``met`` blank, and the table says so).
 
@@ -47,6 +48,7 @@ import tracemalloc
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -55,6 +57,7 @@ from .errors import ForceLfDError
 
 __all__ = [
     "CASES",
+    "TEST_COMMAND",
     "BenchRow",
     "Sizes",
     "digital_observations",
@@ -68,6 +71,9 @@ __all__ = [
 ]
 
 MIB = 2.0**20
+#: The README's test command (also the last line of ``.ci/run``; ``tests/test_readme.py`` checks both).
+TEST_COMMAND: tuple[str, ...] = ("python", "-m", "pytest", "--nbval-lax", "-n", "auto", "--dist", "loadgroup",
+                                 "tests", "notebooks")
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -775,6 +781,81 @@ def case_explorer_update(sizes: Sizes) -> list[BenchRow]:
     )]
 
 
+def _subprocess_tree(args: Sequence[str], cwd: str | os.PathLike[str], env: dict[str, str] | None = None
+                     ) -> tuple[float, float, Any]:
+    """Run a command; (wall seconds, CPU seconds of it and its descendants, the completed process)."""
+    import subprocess
+
+    return _timed_tree(lambda: subprocess.run(list(args), cwd=cwd, env=env, capture_output=True, text=True))
+
+
+def _tail(text: str, lines: int = 3) -> str:
+    return " | ".join(line.strip() for line in text.strip().splitlines()[-lines:])
+
+
+def case_reproduce(sizes: Sizes) -> list[BenchRow]:
+    """``forcelfd reproduce`` of every notebook in full, two at a time: < 4 min on the 2-core machine.
+
+    Run as ``forcelfd reproduce --check --jobs 2`` in a fresh process: the same notebooks and computations as
+    ``forcelfd reproduce``, into a temporary folder (the repository is not written), plus the comparison of
+    the fresh records with ``results/`` (agree = the check passed).  Quick: notebook 05 only.
+    """
+    import sys
+    import tempfile
+
+    from .paths import repo_root
+
+    budget = 240.0
+    only = ["--only", "05"] if sizes.quick else []
+    with tempfile.TemporaryDirectory(prefix="forcelfd-bench-reproduce-") as tmp:
+        env = {k: v for k, v in os.environ.items() if k not in ("FORCELFD_QUICK", "FORCELFD_QUICK_OUT")}
+        wall, cpu, proc = _subprocess_tree(
+            [sys.executable, "-m", "forcelfd", "reproduce", "--check", "--jobs", "2", "--no-progress", "--out",
+             str(Path(tmp) / "out"), *only], cwd=repo_root(), env=env)
+    per_nb = [line for line in proc.stdout.splitlines() if line.endswith(" s") and ".ipynb: " in line]
+    slowest = sorted(per_nb, key=lambda line: -float(line.rsplit(": ", 1)[1][:-2]))[:3]
+    ok = proc.returncode == 0
+    return [BenchRow(
+        "reproduce", f"forcelfd reproduce --check --jobs 2: {len(per_nb)} notebook{'s' * (len(per_nb) != 1)} in full "
+                     "(a fresh process; the repository is not written)",
+        wall, cpu, f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget, ratio=_ratio(budget, wall),
+        agree="yes" if ok else "NO", target=f"< {budget:g} s (every notebook, the benchmark included)",
+        met="yes" if ok and wall < budget else "no",  # a two-core budget: wall-clock time only
+        note=(f"exit status {proc.returncode}; agree = every full-run claim held and every record equals "
+              f"results/; CPU includes the kernels and their workers; slowest: {'; '.join(slowest) or '-'}"
+              + ("" if ok else f"; stderr: {_tail(proc.stderr)}")),
+    )]
+
+
+def case_test_suite(sizes: Sizes) -> list[BenchRow]:
+    """The README's test command (:data:`TEST_COMMAND`) in a fresh process: < 3 min on the 2-core machine.
+
+    Not run at the quick sizes (the suite's own tests would run it recursively); the row says so.
+    """
+    import sys
+
+    from .paths import repo_root
+
+    budget = 180.0
+    target = f"< {budget:g} s on 2 cores"
+    if sizes.quick:
+        return [BenchRow("test-suite", "the README's test command", math.nan, math.nan,
+                         f"target {budget:g} s (not run at quick sizes)", target=target,
+                         note="not run at the quick sizes (the test suite itself runs them)")]
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("FORCELFD_QUICK", "PYTEST_"))}
+    wall, cpu, proc = _subprocess_tree([sys.executable, *TEST_COMMAND[1:], "-q", "-p", "no:cacheprovider"],
+                                       cwd=repo_root(), env=env)
+    ok = proc.returncode == 0
+    summary = next((line.strip("= ") for line in reversed(proc.stdout.splitlines()) if " in " in line
+                    and ("passed" in line or "failed" in line)), "no summary line")
+    return [BenchRow(
+        "test-suite", f"the README's test command ({' '.join(TEST_COMMAND)}), a fresh process",
+        wall, cpu, f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget, ratio=_ratio(budget, wall),
+        agree="yes" if ok else "NO", target=target, met="yes" if ok and wall < budget else "no",
+        note=f"{summary}; {os.cpu_count()} cores; CPU includes the xdist workers, kernels and subprocesses",
+    )]
+
+
 CASES: dict[str, Callable[[Sizes], list[BenchRow]]] = {
     "dp-rdp": case_dp_rdp,
     "dp-rdp-deep": case_dp_rdp_deep,
@@ -786,6 +867,8 @@ CASES: dict[str, Callable[[Sizes], list[BenchRow]]] = {
     "end-to-end": case_end_to_end,
     "benchmark-grid": case_benchmark_grid,
     "explorer-update": case_explorer_update,
+    "reproduce": case_reproduce,
+    "test-suite": case_test_suite,
 }
 
 

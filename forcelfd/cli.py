@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -309,14 +310,27 @@ def cmd_reproduce(args) -> int:
     if args.only is not None and not args.only.replace(",", " ").strip():  # as bench: an empty --only is an error
         raise ForceLfDError(f"reproduce: --only {args.only!r} names no notebook; expected numbers, ranges or names, "
                             "e.g. '05' or '01-10,12'")
-    res = reproduce(args.out, only=args.only, progress=not args.no_progress)
+    t0 = time.perf_counter()
+    res = reproduce(args.out, only=args.only, progress=not args.no_progress, jobs=args.jobs, check=args.check)
+    wall = time.perf_counter() - t0
     for name, seconds in res["notebooks"]:
         print(f"{name}: {seconds:.1f} s")
     if res["summary"] is not None:
         print(Path(res["summary"]).read_text(encoding="utf-8"))
     if res.get("readme_sections"):
         print(f"README.md sections rewritten from results/: {', '.join(res['readme_sections'])}")
-    print(f"executed notebooks in {res['out']}; figures in figures/")
+    print(f"{len(res['notebooks'])} notebooks in {wall:.1f} s wall ({args.jobs} at a time)")
+    if not args.check:
+        print(f"executed notebooks in {res['out']}; figures in figures/")
+        return 0
+    print(f"check: executed notebooks, records and figures in {res['out']}; the repository was not written")
+    for stem, lines in res["differences"].items():
+        print(f"forcelfd: check: {stem}: the fresh record differs from results/{stem}.json:", file=sys.stderr)
+        for line in lines:
+            print(f"  {line}", file=sys.stderr)
+    if res["differences"]:
+        return 1
+    print(f"check: every full-run claim held; records equal to results/: {', '.join(res['checked']) or '(none ran)'}")
     return 0
 
 
@@ -429,6 +443,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only notebooks whose name matches: comma-separated globs, substrings or number "
                         "ranges, e.g. '05' or '01-10,12'")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="notebooks executed at once, the longest first (default 1; the numbers do not depend on it)")
+    s.add_argument("--check", action="store_true",
+                   help="run every notebook in full into --out (default _build/check) without writing the "
+                        "repository, and exit 1 unless each record behind README.md equals results/")
     s.set_defaults(func=cmd_reproduce, out_kind="folder", inputs={}, implicit_inputs=_repository_inputs)
 
     s = sub.add_parser("benchmark", help="compare every learner on every dataset and split, given the start state")

@@ -47,7 +47,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from sklearn.base import clone
 
 from .cache import KeypointCache
 from .data import Demonstration
@@ -292,6 +291,8 @@ def _fit(est: TrajectoryLearner, train: list[Demonstration], cache: KeypointCach
 def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, TrajectoryLearner], given: str,
               metrics: Callable, config, n_points: int, cache: KeypointCache, errors: str,
               keep: bool) -> tuple[list[dict], dict]:
+    from sklearn.base import clone  # here, not at import: scikit-learn costs every command-line call 1 s
+
     train = [demos[j] for j in fold.train]
     test = demos[fold.test]
     kp_tau = keypoint_times(train, test, config, cache=cache) if given == "keypoint-times" else None

@@ -2,7 +2,10 @@
 
 A :class:`TrajectoryLearner` is a scikit-learn estimator (``get_params`` / ``set_params``,
 :func:`sklearn.base.clone` works, parameters are stored as given by the constructor and validated at
-:meth:`~TrajectoryLearner.fit`) with three methods:
+:meth:`~TrajectoryLearner.fit`) with three methods.  It implements scikit-learn's parameter protocol itself
+rather than inheriting :class:`sklearn.base.BaseEstimator`, so that importing forcelfd (every command-line call)
+does not import scikit-learn and SciPy's statistics (about 1 s); ``tests/test_learner_protocol.py`` checks it
+against scikit-learn's own estimator checks.  The methods:
 
 ``fit(demos)``
     Learn from demonstrations, raw or preprocessed (a demonstration records whether it was preprocessed,
@@ -24,12 +27,12 @@ protocol) say so with ``uses_keypoint_times = True``; every other learner is sim
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping, Sequence
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 import pandas as pd
-from sklearn.base import BaseEstimator
 
 from .data import MAGNITUDES, Demonstration
 from .errors import ForceLfDError
@@ -131,11 +134,12 @@ def blend_start(tau: np.ndarray, X: np.ndarray, x0_generated: np.ndarray, start:
     return X + (1.0 - tau)[:, None] * (start - x0_generated)[None, :]
 
 
-class TrajectoryLearner(BaseEstimator):
+class TrajectoryLearner:
     """Base class of every learner (see the module docstring for the interface).
 
     Subclasses set ``name`` (the benchmark name) and implement :meth:`fit` and :meth:`generate`; the
-    helpers here give them common checks and the output frame.
+    helpers here give them common checks and the output frame.  The parameters are the keyword arguments of
+    the subclass's ``__init__`` (no ``*args``), stored under their own names, as scikit-learn requires.
     """
 
     #: The learner's benchmark name (:func:`forcelfd.learners.make`).
@@ -149,6 +153,70 @@ class TrajectoryLearner(BaseEstimator):
     def generate(self, tau: np.ndarray | None = None, *, n_points: int | None = None,
                  start: Mapping[str, float] | np.ndarray | None = None) -> pd.DataFrame:  # pragma: no cover
         raise NotImplementedError
+
+    # ------------------------------------------------- scikit-learn's parameter protocol
+    @classmethod
+    def _get_param_names(cls) -> list[str]:
+        """The constructor's parameter names, sorted (scikit-learn's rule: no ``*args``; ``**kwargs`` ignored)."""
+        init = cls.__init__
+        if init is object.__init__:
+            return []
+        params = [p for p in inspect.signature(init).parameters.values()
+                  if p.name != "self" and p.kind != p.VAR_KEYWORD]
+        if any(p.kind == p.VAR_POSITIONAL for p in params):
+            raise TypeError(f"{cls.__name__}.__init__ takes *args; a learner's parameters must be keywords")
+        return sorted(p.name for p in params)
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """The learner's parameters by name; with ``deep``, also ``<name>__<sub>`` of parameters that are
+        estimators themselves (as :meth:`sklearn.base.BaseEstimator.get_params`)."""
+        out: dict[str, Any] = {}
+        for key in self._get_param_names():
+            value = getattr(self, key)
+            if deep and hasattr(value, "get_params") and not isinstance(value, type):
+                out.update((f"{key}__{k}", v) for k, v in value.get_params().items())
+            out[key] = value
+        return out
+
+    def set_params(self, **params: Any) -> TrajectoryLearner:
+        """Set parameters by name (``<name>__<sub>`` for a nested estimator's); returns the learner.
+
+        Raises
+        ------
+        ValueError
+            For a name the learner does not have (scikit-learn's exception type; a :class:`ForceLfDError`).
+        """
+        if not params:
+            return self
+        valid = self.get_params(deep=True)
+        nested: dict[str, dict[str, Any]] = {}
+        for key, value in params.items():
+            key, delim, sub = key.partition("__")
+            if key not in valid:
+                raise ForceLfDError(f"invalid parameter {key!r} for {type(self).__name__}; valid parameters: "
+                                    f"{', '.join(self._get_param_names()) or '(none)'}")
+            if delim:
+                nested.setdefault(key, {})[sub] = value
+            else:
+                setattr(self, key, value)
+                valid[key] = value
+        for key, sub_params in nested.items():
+            valid[key].set_params(**sub_params)
+        return self
+
+    def __repr__(self) -> str:
+        """``Name(param=value, ...)`` with the parameters that differ from the constructor's defaults."""
+        sig = inspect.signature(type(self).__init__).parameters
+        parts = []
+        for key, value in self.get_params(deep=False).items():
+            default = sig[key].default if key in sig else inspect.Parameter.empty
+            try:
+                same = default is not inspect.Parameter.empty and bool(default == value)
+            except Exception:  # noqa: BLE001 - arrays and other values without a plain truth value
+                same = default is value
+            if not same:
+                parts.append(f"{key}={value!r}")
+        return f"{type(self).__name__}({', '.join(parts)})"
 
     # ----------------------------------------------------------------- helpers
     def _check_fitted(self) -> None:

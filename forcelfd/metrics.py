@@ -32,7 +32,6 @@ from typing import Literal
 
 import numpy as np
 import pandas as pd
-from scipy.spatial.distance import cdist
 
 from .data import MAGNITUDES, Demonstration
 from .errors import ForceLfDError
@@ -280,6 +279,8 @@ def dtw_path(reference: np.ndarray, generated: np.ndarray) -> tuple[np.ndarray, 
     if dtai is not None:
         _, acc = dtai.warping_paths_fast(np.ascontiguousarray(a), np.ascontiguousarray(b), inner_dist="euclidean")
     else:
+        from scipy.spatial.distance import cdist  # here: scipy.spatial costs every command-line call 0.2 s
+
         acc = _accumulated_numpy(cdist(a, b))
     path = _backtrack(np.asarray(acc, dtype=float))
     costs = np.sqrt(np.sum((a[path[:, 0]] - b[path[:, 1]]) ** 2, axis=1))
@@ -331,6 +332,8 @@ def frechet_distance(reference: np.ndarray, generated: np.ndarray) -> float:
     anti-diagonal ``i + j = s`` at a time (vectorised along it), n + m - 1 NumPy steps.
     """
     a, b = _pair(reference, generated)
+    from scipy.spatial.distance import cdist
+
     cost = cdist(a, b)
     n, m = cost.shape
     n_diag = n + m - 1

@@ -149,6 +149,11 @@ def _stems(name: str) -> tuple[str, ...]:
     return (stems,) if isinstance(stems, str) else tuple(stems)
 
 
+def section_notebooks() -> list[str]:
+    """The notebooks whose full-run records (``results/<notebook>.json``) the generated sections render."""
+    return list(dict.fromkeys(s for name in SECTIONS for s in _stems(name)))
+
+
 def _read(path: Path) -> dict:
     try:
         return json.loads(path.read_text(encoding="utf-8"))
@@ -173,7 +178,7 @@ def collect_records(processed: str | os.PathLike[str], results: str | os.PathLik
     timings (:func:`without_timings`)."""
     out = []
     Path(results).mkdir(parents=True, exist_ok=True)
-    for stem in dict.fromkeys(s for name in SECTIONS for s in _stems(name)):
+    for stem in section_notebooks():
         if notebooks is not None and stem not in notebooks:
             continue
         folder = Path(processed) / stem

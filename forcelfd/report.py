@@ -40,6 +40,50 @@ def write_record(path: str | os.PathLike[str], record: Mapping) -> Path:
     return path
 
 
+def record_differences(fresh: object, committed: object, *, rel: float = 1e-9, limit: int = 20) -> list[str]:
+    """Where two records differ, one line each (``path: committed -> fresh``), at most ``limit`` lines.
+
+    Numbers are equal within ``rel`` relative difference (NaN equals NaN; booleans must be equal); strings,
+    ``None`` and the keys of every mapping must match exactly; lists must have the same length.
+    """
+    out: list[str] = []
+
+    def walk(a: object, b: object, where: str) -> None:
+        if len(out) >= limit:
+            return
+        if isinstance(a, Mapping) and isinstance(b, Mapping):
+            for key in sorted(set(a) | set(b), key=str):
+                if len(out) >= limit:
+                    return
+                if key not in b:
+                    out.append(f"{where}/{key}: only in the fresh record")
+                elif key not in a:
+                    out.append(f"{where}/{key}: missing from the fresh record")
+                else:
+                    walk(a[key], b[key], f"{where}/{key}")
+            return
+        if isinstance(a, list) and isinstance(b, list):
+            if len(a) != len(b):
+                out.append(f"{where}: {len(b)} entries -> {len(a)}")
+                return
+            for i, (x, y) in enumerate(zip(a, b, strict=True)):
+                if len(out) >= limit:
+                    return
+                walk(x, y, f"{where}[{i}]")
+            return
+        numbers = (int, float)
+        if (isinstance(a, numbers) and isinstance(b, numbers) and not isinstance(a, bool)
+                and not isinstance(b, bool)):
+            if (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=rel, abs_tol=0.0):
+                return
+        elif a == b and type(a) is type(b):
+            return
+        out.append(f"{where or '/'}: {b!r} -> {a!r}")
+
+    walk(fresh, committed, "")
+    return out
+
+
 def read_records(folder: str | os.PathLike[str], pattern: str = "*.json") -> dict[str, dict]:
     """All JSON records in a folder, by file stem."""
     return {p.stem: json.loads(p.read_text(encoding="utf-8")) for p in sorted(Path(folder).glob(pattern))}

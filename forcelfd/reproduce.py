@@ -1,22 +1,38 @@
-"""``forcelfd reproduce``: execute the numbered notebooks in order with papermill.
+"""``forcelfd reproduce``: execute the numbered notebooks with papermill.
 
 Each notebook refreshes its figures in ``figures/`` and its record in ``data/processed/<notebook>/``; the
-summary notebook (10) writes the summary table, which is copied next to the executed notebooks.
+summary notebook (10) writes the summary table, which is copied next to the executed notebooks.  The notebooks
+are independent of each other (notebook 10 only lists the others' records), so ``jobs`` of them run at once,
+the longest first.
+
+With ``check`` nothing of the repository is written: every notebook runs in full into the output folder, its
+full-run claims asserted by its own cells, and each record behind README.md's generated sections must equal
+the committed one in ``results/`` (:func:`forcelfd.report.record_differences`).
 """
 
 from __future__ import annotations
 
 import fnmatch
+import json
 import os
 import shutil
 import time
 from collections.abc import Mapping
+from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from pathlib import Path
 
 from .errors import ForceLfDError
 from .paths import processed_dir, quick_mode, repo_root
 
-__all__ = ["notebook_paths", "reproduce"]
+__all__ = ["EXPECTED_SECONDS", "check_records", "notebook_paths", "reproduce"]
+
+#: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15).  Only the order
+#: they give matters: with several jobs the longest start first.  Other notebooks count :data:`DEFAULT_SECONDS`.
+EXPECTED_SECONDS: dict[str, float] = {
+    "14_benchmark": 175.0, "13_lasa_benchmark": 113.0, "11_sensitivity_analysis": 61.0,
+    "12_method_comparison": 20.0,
+}
+DEFAULT_SECONDS = 10.0
 
 
 def notebook_paths(pattern: str | None = None, folder: str | os.PathLike[str] | None = None) -> list[Path]:
@@ -68,13 +84,16 @@ def reproduce(
     progress: bool = True,
     kernel_name: str | None = None,
     folder: str | os.PathLike[str] | None = None,
+    *,
+    jobs: int = 1,
+    check: bool = False,
 ) -> dict:
-    """Execute the notebooks into ``out`` (default ``_build/notebooks``, ignored by git).
+    """Execute the notebooks into ``out`` (default ``_build/notebooks``, or ``_build/check`` with ``check``).
 
     Parameters
     ----------
     out : path-like, optional
-        Folder for the executed copies.
+        Folder for the executed copies (and, with ``check``, for everything the notebooks write).
     only : str, optional
         Run only the notebooks whose file name matches: comma-separated globs, substrings (``"05"``) or number
         ranges (``"01-10,12"``); see :func:`notebook_paths`.
@@ -82,46 +101,138 @@ def reproduce(
         Papermill parameters passed to every notebook.
     folder : path-like, optional
         Where the notebooks are (default the repository's ``notebooks/``).
+    jobs : int
+        Notebooks executed at once (each in its own kernel), the longest first (:data:`EXPECTED_SECONDS`).
+        The notebooks' numbers do not depend on it.
+    check : bool
+        Run every notebook in full (``reduced=False`` where a notebook has a reduced mode) with its records in
+        ``out/processed/<notebook>/`` and its figures in ``out/figures/``, leave ``figures/``, ``results/``,
+        ``data/processed/`` and README.md untouched, and compare the fresh records with ``results/``
+        (:func:`check_records`).
 
     Returns
     -------
     dict
-        ``{"notebooks": [(name, seconds), ...], "summary": path or None (the paper's table, only when notebook 10
-        ran in this call), "out": path, "readme_sections":
-        [names rewritten]}``.  In full mode the full-run records of the notebooks behind README.md's generated
-        sections are copied to ``results/`` and the sections rewritten (:mod:`forcelfd.readme`).
+        ``{"notebooks": [(name, seconds), ...] in numerical order, "summary": path or None (the paper's table,
+        only when notebook 10 ran in this call), "out": path, "readme_sections": [names rewritten],
+        "differences": {notebook: [lines]} (with ``check``; empty when every record equals the committed one),
+        "checked": [notebooks whose records were compared]}``.  In full mode without ``check`` the full-run
+        records of the notebooks behind README.md's generated sections are copied to ``results/`` and the
+        sections rewritten (:mod:`forcelfd.readme`).
 
     Raises
     ------
     ForceLfDError
-        Naming the notebook and the cell that failed, with the error.
+        Naming the notebook and the cell that failed, with the error (the notebooks already running finish,
+        the others are not started).
     """
     from tqdm.auto import tqdm
 
-    from .notebook_runner import execute_notebook
+    from .notebook_runner import execute_notebook, notebook_parameters
 
-    out_dir = Path(out) if out else repo_root() / "_build" / "notebooks"
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ForceLfDError(f"reproduce: jobs must be a positive integer, got {jobs!r}")
+    default_out = repo_root() / "_build" / ("check" if check else "notebooks")
+    out_dir = Path(out) if out else default_out
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = notebook_paths(only, folder)
-    done = []
-    bar = tqdm(paths, desc="notebooks", unit="nb", disable=not progress)
-    for nb in bar:
-        bar.set_postfix_str(nb.name)
+    processed = out_dir / "processed" if check else processed_dir()
+
+    def params_for(nb: Path) -> dict:
+        params = dict(parameters or {})
+        if check:
+            own = {"out_dir": str(processed / nb.stem), "figures_dir": str(out_dir / "figures"), "reduced": False}
+            names = notebook_parameters(nb)
+            params.update({k: v for k, v in own.items() if k in names})
+        return params
+
+    def run(nb: Path) -> float:
         t0 = time.perf_counter()
-        execute_notebook(nb, out_dir / nb.name, parameters, kernel_name=kernel_name)
-        done.append((nb.name, time.perf_counter() - t0))
+        execute_notebook(nb, out_dir / nb.name, params_for(nb), kernel_name=kernel_name)
+        return time.perf_counter() - t0
+
+    seconds: dict[Path, float] = {}
+    bar = tqdm(total=len(paths), desc="notebooks", unit="nb", disable=not progress)
+    if jobs == 1 or len(paths) == 1:
+        for nb in paths:
+            bar.set_postfix_str(nb.name)
+            seconds[nb] = run(nb)
+            bar.update()
+    else:
+        order = sorted(paths, key=lambda p: -EXPECTED_SECONDS.get(p.stem, DEFAULT_SECONDS))  # stable
+        with ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="forcelfd-reproduce") as pool:
+            futures = {pool.submit(run, nb): nb for nb in order}
+            pending = set(futures)
+            while pending:
+                done_now, pending = wait(pending, return_when=FIRST_EXCEPTION)
+                for fut in done_now:
+                    if fut.exception() is not None:
+                        for other in pending:
+                            other.cancel()
+                        raise fut.exception()
+                    seconds[futures[fut]] = fut.result()
+                    bar.set_postfix_str(futures[fut].name)
+                    bar.update()
+    bar.close()
+    done = [(nb.name, seconds[nb]) for nb in paths]
+    ran = [nb.stem for nb in paths]
     summary = None
-    src = processed_dir("10_summary")
-    fresh = any(Path(name).stem == "10_summary" for name, _ in done)  # never reprint an earlier run's table
-    for name in ("summary.csv", "summary.md"):
-        if fresh and (src / name).is_file():
-            shutil.copyfile(src / name, out_dir / name)
+    src = processed / "10_summary"
+    if "10_summary" in ran and (src / "summary.md").is_file():  # never reprint an earlier run's table
+        if check:
+            summary = src / "summary.md"
+        else:
+            for name in ("summary.csv", "summary.md"):
+                if (src / name).is_file():
+                    shutil.copyfile(src / name, out_dir / name)
             summary = out_dir / "summary.md"
-    readme = []
-    if not quick_mode():  # full runs: their records are committed in results/ and the README regenerated
+    readme: list[str] = []
+    differences: dict[str, list[str]] = {}
+    checked: list[str] = []
+    if check:
+        differences, checked = check_records(processed, repo_root() / "results", ran)
+    elif not quick_mode():  # full runs: their records are committed in results/ and the README regenerated
         from .readme import collect_records, update_readme
 
-        ran = [Path(name).stem for name, _ in done]
         collect_records(processed_dir(), repo_root() / "results", ran)
         readme = update_readme(repo_root() / "README.md", repo_root() / "results")
-    return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme}
+    return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme,
+            "differences": differences, "checked": checked}
+
+
+def check_records(processed: str | os.PathLike[str], results: str | os.PathLike[str],
+                  notebooks: list[str]) -> tuple[dict[str, list[str]], list[str]]:
+    """Compare the fresh full-run records in ``processed/<notebook>/`` with the committed ``results/``.
+
+    Only the notebooks behind README.md's generated sections have committed records; each of ``notebooks``
+    among them must have written a full-run record (``record_full.json``, or ``record.json`` for a notebook
+    without a reduced mode), equal to ``results/<notebook>.json`` without its timings.
+
+    Returns
+    -------
+    (dict, list)
+        The differences by notebook (a notebook with none is absent) and the notebooks compared.
+    """
+    from .readme import section_notebooks, without_timings
+    from .report import record_differences
+
+    stems = [s for s in section_notebooks() if s in notebooks]
+    differences: dict[str, list[str]] = {}
+    for stem in stems:
+        folder = Path(processed) / stem
+        src = folder / "record_full.json" if (folder / "record_full.json").is_file() else folder / "record.json"
+        committed = Path(results) / f"{stem}.json"
+        if not src.is_file():
+            differences[stem] = [f"{src}: the notebook wrote no record"]
+            continue
+        if not committed.is_file():
+            differences[stem] = [f"{committed}: no committed record to compare with"]
+            continue
+        fresh = json.loads(src.read_text(encoding="utf-8"))
+        if fresh.get("reduced", False):
+            differences[stem] = [f"{src}: a reduced run's record (the check needs the full run)"]
+            continue
+        diff = record_differences(without_timings(fresh), json.loads(committed.read_text(encoding="utf-8")))
+        if diff:
+            differences[stem] = diff
+    return differences, stems

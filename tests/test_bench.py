@@ -51,7 +51,8 @@ def test_quick_table_has_every_case_and_column(quick_run):
     assert status == 0
     assert set(df.columns) == COLUMNS
     expected = {"dp-rdp", "dp-rdp-deep", "dp-large", "dp-large-deep", "dp-kernel", "hmm-hmmlearn",
-                "hmm-hmmlearn-dense", "hmm-large", "end-to-end", "benchmark-grid", "explorer-update"}
+                "hmm-hmmlearn-dense", "hmm-large", "end-to-end", "benchmark-grid", "explorer-update", "reproduce",
+                "test-suite"}
     assert set(df["case"]) == expected
     header = text.splitlines()[1]
     for col in ("case", "ours [s]", "reference", "ratio"):
@@ -66,9 +67,9 @@ def test_quick_table_has_every_case_and_column(quick_run):
 
 def test_quick_times_and_ratios_are_finite_and_positive(quick_run):
     _, _, df = quick_run
-    timed = ~df["reference"].str.contains("not installed|not present")
+    timed = ~df["reference"].str.contains("not installed|not present|not run")
     assert (df.loc[timed, "ours_s"] > 0).all() and df.loc[timed, "ours_s"].map(math.isfinite).all()
-    available = ~df["reference"].str.contains("not installed|not present")
+    available = ~df["reference"].str.contains("not installed|not present|not run")
     assert available.any()
     for _, r in df[available].iterrows():
         assert math.isfinite(r["reference_s"]) and r["reference_s"] > 0, r["case"]
@@ -120,6 +121,14 @@ def test_quick_explorer_update(quick_run):
         assert row["reference"] == "forcelfd.explore (not present)"
     else:
         assert row["reference"] == "target 300 ms" and math.isfinite(row["ours_s"]) and "median" in row["note"]
+
+
+def test_quick_reproduce_and_test_suite_rows(quick_run):
+    _, _, df = quick_run
+    rep = df[df["case"] == "reproduce"].iloc[0]
+    assert rep["agree"] == "yes" and "1 notebook in full" in rep["description"] and "exit status 0" in rep["note"]
+    suite = df[df["case"] == "test-suite"].iloc[0]
+    assert "not run" in suite["reference"] and math.isnan(suite["ours_s"])
 
 
 def test_quick_note_only_at_quick_sizes():

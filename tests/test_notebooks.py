@@ -102,3 +102,73 @@ def test_cli_reproduce_exits_non_zero_naming_notebook_and_cell(tmp_path, monkeyp
     assert main(["reproduce", "--out", str(tmp_path / "out"), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("forcelfd: error: 01_bad.ipynb: cell 1 ") and "AssertionError: the claim" in err
+
+
+def test_reproduce_jobs_runs_them_at_once_and_reports_in_order(tmp_path):
+    src = tmp_path / "nbs"
+    src.mkdir()
+    for i in (1, 2, 3):  # each records when it ran; with two jobs, 01 and 02 overlap
+        _write_nb(src / f"0{i}_nb.ipynb", [f"out = {str(tmp_path)!r}",
+                                          f"import time, pathlib\nt0 = time.time(); time.sleep(1.5)\n"
+                                          f"pathlib.Path(out, '0{i}').write_text(f'{{t0}} {{time.time()}}')"])
+    res = reproduce(tmp_path / "out", jobs=2, progress=False, folder=src)
+    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "02_nb.ipynb", "03_nb.ipynb"]
+    spans = {i: [float(v) for v in (tmp_path / f"0{i}").read_text().split()] for i in (1, 2, 3)}
+    assert spans[1][0] < spans[2][1] and spans[2][0] < spans[1][1], f"not run at once: {spans}"
+    _write_nb(src / "04_bad.ipynb", ["x = 1", "assert x == 2"])
+    with pytest.raises(ForceLfDError, match=r"04_bad.ipynb: cell 1 \(0-based.*AssertionError"):
+        reproduce(tmp_path / "out", jobs=2, progress=False, folder=src)
+    with pytest.raises(ForceLfDError, match="jobs must be a positive integer"):
+        reproduce(tmp_path / "out", jobs=0, progress=False, folder=src)
+
+
+def _digest(*paths):
+    import hashlib
+
+    out = {}
+    for root in paths:
+        files = [root] if root.is_file() else sorted(p for p in root.rglob("*") if p.is_file())
+        out.update({str(p): (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest()) for p in files})
+    return out
+
+
+def test_reproduce_check_compares_with_results_and_writes_nothing_of_the_repository(tmp_path):
+    """Notebook 10 in check mode: its record equals results/10_summary.json; figures/, results/, README.md and
+    data/processed/ are untouched (contents and modification times)."""
+    watched = [REPO / "figures", REPO / "results", REPO / "README.md"]
+    processed = REPO / "data" / "processed"
+    before = _digest(*watched, *([processed] if processed.is_dir() else []))
+    res = reproduce(tmp_path / "check", only="10", progress=False, check=True)
+    assert res["checked"] == ["10_summary"] and res["differences"] == {}
+    assert (tmp_path / "check" / "processed" / "10_summary" / "record.json").is_file()
+    assert any((tmp_path / "check" / "figures").glob("*.png"))
+    assert res["summary"] == tmp_path / "check" / "processed" / "10_summary" / "summary.md"
+    assert _digest(*watched, *([processed] if processed.is_dir() else [])) == before
+    assert res["readme_sections"] == []
+
+
+def test_check_records_names_what_differs(tmp_path):
+    from forcelfd.reproduce import check_records
+
+    committed = json.loads((REPO / "results" / "12_method_comparison.json").read_text(encoding="utf-8"))
+    results = tmp_path / "results"
+    results.mkdir()
+    (results / "12_method_comparison.json").write_text(json.dumps(committed), encoding="utf-8")
+    fresh_dir = tmp_path / "processed" / "12_method_comparison"
+    fresh_dir.mkdir(parents=True)
+    fresh = json.loads(json.dumps(committed))
+    fresh["seconds"] = 12.5  # timings are not compared
+    (fresh_dir / "record.json").write_text(json.dumps(fresh), encoding="utf-8")
+    assert check_records(tmp_path / "processed", results, ["12_method_comparison"]) == ({}, ["12_method_comparison"])
+    key = next(k for k, v in committed.items() if isinstance(v, float))
+    fresh[key] = committed[key] * (1 + 1e-6)
+    (fresh_dir / "record.json").write_text(json.dumps(fresh), encoding="utf-8")
+    diff, _ = check_records(tmp_path / "processed", results, ["12_method_comparison", "05_motion_only"])
+    assert list(diff) == ["12_method_comparison"] and diff["12_method_comparison"][0].startswith(f"/{key}: ")
+    (fresh_dir / "record.json").unlink()
+    diff, _ = check_records(tmp_path / "processed", results, ["12_method_comparison"])
+    assert "wrote no record" in diff["12_method_comparison"][0]
+    fresh["reduced"] = True
+    (fresh_dir / "record_full.json").write_text(json.dumps(fresh), encoding="utf-8")
+    diff, _ = check_records(tmp_path / "processed", results, ["12_method_comparison"])
+    assert "reduced run" in diff["12_method_comparison"][0]

@@ -53,3 +53,14 @@ def test_committed_records_hold_no_timings():
     assert without_timings({"a": 1, "seconds": 2.0, "b": [{"fit_seconds": 1, "c": 3}]}) == {"a": 1, "b": [{"c": 3}]}
     for path in sorted((ROOT / "results").glob("*.json")):
         assert "seconds" not in path.read_text(encoding="utf-8"), f"{path.name} holds timings (they change every run)"
+
+
+def test_the_test_command_is_one_everywhere():
+    """The README's test command, the one CI runs (the last line of .ci/run) and the one `forcelfd bench` times."""
+    from forcelfd.bench import TEST_COMMAND
+
+    command = " ".join(TEST_COMMAND)
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert f"&& {command}" in readme
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines() if line.strip()]
+    assert command in ci

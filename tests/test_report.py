@@ -35,3 +35,16 @@ def test_save_figure_changes_when_the_content_does(tmp_path):
         plt.close(fig)
     assert svgs[0] != svgs[1]
     assert b"<dc:date>" not in svgs[0]  # no time stamp in the file
+
+
+def test_record_differences():
+    nan = float("nan")
+    committed = {"a": 1.0, "b": [1, 2], "c": nan, "d": "x", "e": 1, "n": {"k": 3.0}}
+    same = {"a": 1.0 + 1e-12, "b": [1, 2], "c": nan, "d": "x", "e": 1, "n": {"k": 3.0}}
+    assert report.record_differences(same, committed) == []
+    fresh = {"a": 1.0 + 1e-6, "b": [1, 2, 3], "c": 0.0, "e": True, "n": {"k": 3.0, "new": 1}}
+    assert report.record_differences(fresh, committed) == [
+        "/a: 1.0 -> 1.000001", "/b: 2 entries -> 3", "/c: nan -> 0.0",
+        "/d: missing from the fresh record", "/e: 1 -> True", "/n/new: only in the fresh record"]
+    assert report.record_differences(fresh, committed, rel=1e-3)[0] == "/b: 2 entries -> 3"
+    assert len(report.record_differences({str(i): i for i in range(50)}, {}, limit=5)) == 5
