@@ -36,18 +36,17 @@ if _WORKER:
     if Path(_base).name != _WORKER:
         os.environ["FORCELFD_QUICK_OUT"] = str(Path(_base) / _WORKER)
 
-#: Seconds per file of a serial run (2026-12-15, a shared 2-core machine); only the order they give matters.
+#: Seconds per file (sums of the test durations of a parallel run, 2026-12-15, the 2-core machine); only the
+#: order they give matters.
 #: Files not listed count :data:`DEFAULT_SECONDS`.
 SERIAL_SECONDS: dict[str, float] = {
-    "tests/test_robustness.py": 216, "tests/test_cli.py": 60,
-    "tests/test_sweep.py": 43, "tests/test_bench.py": 23, "tests/test_browser.py": 20,
-    "notebooks/12_method_comparison.ipynb": 17, "tests/test_notebooks.py": 16,
-    "notebooks/11_sensitivity_analysis.ipynb": 15, "notebooks/14_benchmark.ipynb": 14,
-    "notebooks/13_lasa_benchmark.ipynb": 11, "tests/test_output_safety.py": 10, "tests/test_simplify.py": 8,
-    "tests/test_user_journeys.py": 8, "tests/test_evaluation.py": 8,
-    "notebooks/02_preprocessing_normalisation.ipynb": 7, "notebooks/08_motion_full_force_torque.ipynb": 6,
-    "notebooks/04_codebook_hmm.ipynb": 5, "notebooks/03_keypoint_simplification.ipynb": 5,
-    "notebooks/05_motion_only.ipynb": 5, "tests/test_explore.py": 4,
+    "tests/test_robustness.py": 77, "tests/test_sweep.py": 36, "tests/test_cli.py": 32,
+    "tests/test_notebooks.py": 25, "tests/test_bench.py": 17, "notebooks/12_method_comparison.ipynb": 14,
+    "tests/test_browser.py": 13, "notebooks/14_benchmark.ipynb": 11, "notebooks/13_lasa_benchmark.ipynb": 10,
+    "notebooks/11_sensitivity_analysis.ipynb": 8, "tests/test_simplify.py": 7, "tests/test_user_journeys.py": 7,
+    "tests/test_output_safety.py": 5, "notebooks/02_preprocessing_normalisation.ipynb": 5,
+    "notebooks/05_motion_only.ipynb": 5, "tests/test_evaluation.py": 4, "notebooks/01_data_acquisition.ipynb": 4,
+    "notebooks/08_motion_full_force_torque.ipynb": 4, "notebooks/04_codebook_hmm.ipynb": 4,
 }
 DEFAULT_SECONDS = 3.0
 #: Files whose tests are independent and cheap to set up: handed out test by test under ``--dist loadgroup``.

@@ -310,8 +310,11 @@ def cmd_reproduce(args) -> int:
     if args.only is not None and not args.only.replace(",", " ").strip():  # as bench: an empty --only is an error
         raise ForceLfDError(f"reproduce: --only {args.only!r} names no notebook; expected numbers, ranges or names, "
                             "e.g. '05' or '01-10,12'")
+    from .reproduce import default_jobs
+
+    jobs = default_jobs() if args.jobs is None else args.jobs
     t0 = time.perf_counter()
-    res = reproduce(args.out, only=args.only, progress=not args.no_progress, jobs=args.jobs, check=args.check)
+    res = reproduce(args.out, only=args.only, progress=not args.no_progress, jobs=jobs, check=args.check)
     wall = time.perf_counter() - t0
     for name, seconds in res["notebooks"]:
         print(f"{name}: {seconds:.1f} s")
@@ -319,7 +322,7 @@ def cmd_reproduce(args) -> int:
         print(Path(res["summary"]).read_text(encoding="utf-8"))
     if res.get("readme_sections"):
         print(f"README.md sections rewritten from results/: {', '.join(res['readme_sections'])}")
-    print(f"{len(res['notebooks'])} notebooks in {wall:.1f} s wall ({args.jobs} at a time)")
+    print(f"{len(res['notebooks'])} notebooks in {wall:.1f} s wall ({jobs} at a time)")
     if not args.check:
         print(f"executed notebooks in {res['out']}; figures in figures/")
         return 0
@@ -443,8 +446,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run only notebooks whose name matches: comma-separated globs, substrings or number "
                         "ranges, e.g. '05' or '01-10,12'")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
-    s.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="notebooks executed at once, the longest first (default 1; the numbers do not depend on it)")
+    s.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="notebooks executed at once, the longest first (default one per core, at most 4; the "
+                        "numbers do not depend on it)")
     s.add_argument("--check", action="store_true",
                    help="run every notebook in full into --out (default _build/check) without writing the "
                         "repository, and exit 1 unless each record behind README.md equals results/")

@@ -19,7 +19,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
 
 from .checks import brief, finite_number
 from .data import MAGNITUDES, Demonstration, RigidTransform
@@ -171,6 +170,8 @@ def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if window == 1:
         return x.copy()
+    from scipy.ndimage import uniform_filter1d  # here: scipy.ndimage costs every command-line call 0.2 s
+
     return uniform_filter1d(x, size=int(window), axis=0, mode="nearest")
 
 

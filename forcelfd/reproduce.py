@@ -24,7 +24,7 @@ from pathlib import Path
 from .errors import ForceLfDError
 from .paths import processed_dir, quick_mode, repo_root
 
-__all__ = ["EXPECTED_SECONDS", "check_records", "notebook_paths", "reproduce"]
+__all__ = ["EXPECTED_SECONDS", "check_records", "default_jobs", "notebook_paths", "reproduce"]
 
 #: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15).  Only the order
 #: they give matters: with several jobs the longest start first.  Other notebooks count :data:`DEFAULT_SECONDS`.
@@ -85,7 +85,7 @@ def reproduce(
     kernel_name: str | None = None,
     folder: str | os.PathLike[str] | None = None,
     *,
-    jobs: int = 1,
+    jobs: int | None = None,
     check: bool = False,
 ) -> dict:
     """Execute the notebooks into ``out`` (default ``_build/notebooks``, or ``_build/check`` with ``check``).
@@ -101,9 +101,9 @@ def reproduce(
         Papermill parameters passed to every notebook.
     folder : path-like, optional
         Where the notebooks are (default the repository's ``notebooks/``).
-    jobs : int
-        Notebooks executed at once (each in its own kernel), the longest first (:data:`EXPECTED_SECONDS`).
-        The notebooks' numbers do not depend on it.
+    jobs : int, optional
+        Notebooks executed at once (each in its own kernel), the longest first (:data:`EXPECTED_SECONDS`);
+        default :func:`default_jobs` (one per core, at most 4).  The notebooks' numbers do not depend on it.
     check : bool
         Run every notebook in full (``reduced=False`` where a notebook has a reduced mode) with its records in
         ``out/processed/<notebook>/`` and its figures in ``out/figures/``, leave ``figures/``, ``results/``,
@@ -130,6 +130,7 @@ def reproduce(
 
     from .notebook_runner import execute_notebook, notebook_parameters
 
+    jobs = default_jobs() if jobs is None else jobs
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ForceLfDError(f"reproduce: jobs must be a positive integer, got {jobs!r}")
     default_out = repo_root() / "_build" / ("check" if check else "notebooks")
@@ -198,6 +199,11 @@ def reproduce(
         readme = update_readme(repo_root() / "README.md", repo_root() / "results")
     return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme,
             "differences": differences, "checked": checked}
+
+
+def default_jobs() -> int:
+    """Notebooks run at once by default: one per core, at most 4 (notebooks 11 and 14 start two workers each)."""
+    return max(1, min(os.cpu_count() or 1, 4))
 
 
 def check_records(processed: str | os.PathLike[str], results: str | os.PathLike[str],

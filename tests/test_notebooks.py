@@ -104,20 +104,20 @@ def test_cli_reproduce_exits_non_zero_naming_notebook_and_cell(tmp_path, monkeyp
     assert err.startswith("forcelfd: error: 01_bad.ipynb: cell 1 ") and "AssertionError: the claim" in err
 
 
-def test_reproduce_jobs_runs_them_at_once_and_reports_in_order(tmp_path):
+def test_reproduce_jobs_runs_them_at_once_and_stops_at_a_failure(tmp_path):
     src = tmp_path / "nbs"
     src.mkdir()
-    for i in (1, 2, 3):  # each records when it ran; with two jobs, 01 and 02 overlap
+    for i in (1, 2):  # each records when it ran; with two jobs they overlap
         _write_nb(src / f"0{i}_nb.ipynb", [f"out = {str(tmp_path)!r}",
-                                          f"import time, pathlib\nt0 = time.time(); time.sleep(1.5)\n"
+                                          f"import time, pathlib\nt0 = time.time(); time.sleep(1.0)\n"
                                           f"pathlib.Path(out, '0{i}').write_text(f'{{t0}} {{time.time()}}')"])
-    res = reproduce(tmp_path / "out", jobs=2, progress=False, folder=src)
-    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "02_nb.ipynb", "03_nb.ipynb"]
-    spans = {i: [float(v) for v in (tmp_path / f"0{i}").read_text().split()] for i in (1, 2, 3)}
-    assert spans[1][0] < spans[2][1] and spans[2][0] < spans[1][1], f"not run at once: {spans}"
-    _write_nb(src / "04_bad.ipynb", ["x = 1", "assert x == 2"])
-    with pytest.raises(ForceLfDError, match=r"04_bad.ipynb: cell 1 \(0-based.*AssertionError"):
+    _write_nb(src / "03_bad.ipynb", ["x = 1", "assert x == 2"])  # starts when 01 or 02 ends, and fails
+    with pytest.raises(ForceLfDError, match=r"03_bad.ipynb: cell 1 \(0-based.*AssertionError"):
         reproduce(tmp_path / "out", jobs=2, progress=False, folder=src)
+    spans = {i: [float(v) for v in (tmp_path / f"0{i}").read_text().split()] for i in (1, 2)}
+    assert spans[1][0] < spans[2][1] and spans[2][0] < spans[1][1], f"not run at once: {spans}"
+    res = reproduce(tmp_path / "out", only="01-02", jobs=2, progress=False, folder=src)
+    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "02_nb.ipynb"]  # reported in numerical order
     with pytest.raises(ForceLfDError, match="jobs must be a positive integer"):
         reproduce(tmp_path / "out", jobs=0, progress=False, folder=src)
 
