@@ -40,7 +40,7 @@ if _WORKER:
 #: order they give matters.
 #: Files not listed count :data:`DEFAULT_SECONDS`.
 SERIAL_SECONDS: dict[str, float] = {
-    "tests/test_robustness.py": 77, "tests/test_sweep.py": 36, "tests/test_cli.py": 32,
+    "tests/test_robustness.py": 30, "tests/test_sweep.py": 36, "tests/test_cli.py": 32,
     "tests/test_notebooks.py": 25, "tests/test_bench.py": 17, "notebooks/12_method_comparison.ipynb": 14,
     "tests/test_browser.py": 13, "notebooks/14_benchmark.ipynb": 11, "notebooks/13_lasa_benchmark.ipynb": 10,
     "notebooks/11_sensitivity_analysis.ipynb": 8, "tests/test_simplify.py": 7, "tests/test_user_journeys.py": 7,
@@ -50,10 +50,8 @@ SERIAL_SECONDS: dict[str, float] = {
 }
 DEFAULT_SECONDS = 3.0
 #: Files whose tests are independent and cheap to set up: handed out test by test under ``--dist loadgroup``.
-#: Not tests/test_robustness.py: its module fixture starts every command-line case at once (in threads), and
-#: would do so in each worker that runs one of its tests.
 SPLIT: frozenset[str] = frozenset({
-    "tests/test_cli.py", "tests/test_sweep.py", "tests/test_output_safety.py",
+    "tests/test_robustness.py", "tests/test_cli.py", "tests/test_sweep.py", "tests/test_output_safety.py",
 })
 
 

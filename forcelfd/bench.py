@@ -66,7 +66,9 @@ __all__ = [
     "nd_line_distance",
     "paper_like_demos",
     "read_rows",
+    "record_markdown",
     "run_suite",
+    "suite_record",
     "smooth_plus_noise",
 ]
 
@@ -978,3 +980,31 @@ def read_rows(path: str | os.PathLike[str]) -> list[BenchRow]:
               if k in BenchRow.__dataclass_fields__}
         rows.append(BenchRow(**kw))
     return rows
+
+
+def suite_record(rows: Sequence[BenchRow], info: dict[str, str], wall_s: float) -> dict:
+    """A full suite's rows as the committed record ``results/bench.json`` (``forcelfd bench --record``), from
+    which README.md's performance table is generated (:mod:`forcelfd.readme`).
+
+    Raises
+    ------
+    ForceLfDError
+        For rows of the quick sizes (the targets are judged at the full sizes only).
+    """
+    if any(r.sizes != "full" for r in rows):
+        raise ForceLfDError("bench: only a full-size suite is recorded (run without --quick)")
+    return {"date": time.strftime("%Y-%m-%d"), "machine": dict(info), "suite_wall_s": float(wall_s),
+            "rows": [asdict(r) for r in rows]}
+
+
+def record_markdown(record: dict) -> str:
+    """README.md's performance table from a :func:`suite_record`: the machine, the table, and one line per case
+    (what it measured and the details)."""
+    rows = [BenchRow(**{k: v for k, v in r.items() if k in BenchRow.__dataclass_fields__}) for r in record["rows"]]
+    machine = "; ".join(f"{k} {v}" for k, v in record["machine"].items())
+    lines = [f"Measured by `forcelfd bench --record` on {record['date']} ({machine}); the suite took "
+             f"{record['suite_wall_s']:.0f} s.", "", format_table(rows, markdown=True), ""]
+    lines += [f"- `{r.case}`: {r.description}; {r.note}" for r in rows]
+    lines += ["", "Generated from `results/bench.json`; ratio = reference [s] / ours [s] (> 1: ours faster, or "
+              "within the target's budget)."]
+    return "\n".join(lines)

@@ -1,4 +1,4 @@
-"""Small checks and message helpers shared by every layer (no dependencies but NumPy)."""
+"""Small checks and message helpers shared by every layer (no dependencies but NumPy and forcelfd.errors)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MAX_LISTED", "brief", "finite_number", "listing", "not_a_regular_file"]
+from .errors import ForceLfDError
+
+__all__ = ["MAX_LISTED", "brief", "finite_number", "listing", "not_a_regular_file", "require_regular_file"]
 
 #: Most items a message lists (a header of 40,000 unknown columns is summarised, not copied).
 MAX_LISTED = 10
@@ -52,3 +54,15 @@ def not_a_regular_file(path: Path) -> str | None:
             else "a character device" if stat.S_ISCHR(mode) else "a block device" if stat.S_ISBLK(mode)
             else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
     return f"{kind} (a symbolic link to {os.path.realpath(path)})" if os.path.islink(path) else kind
+
+
+def require_regular_file(path: Path, missing: str, expected: str) -> Path:
+    """``path`` when it is a regular file (or a link to one), else a ForceLfDError naming it:
+    ``"<path>: <missing>"`` when nothing is there, ``"<path>: <expected>, but this is <what it is>"`` otherwise
+    (e.g. ``missing="model file not found"``, ``expected="a model must be a .npz file"``)."""
+    kind = not_a_regular_file(path)
+    if kind is None:
+        return path
+    if kind.startswith("missing"):
+        raise ForceLfDError(f"{path}: {missing}")
+    raise ForceLfDError(f"{path}: {expected}, but this is {kind}")

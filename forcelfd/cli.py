@@ -6,6 +6,7 @@ Exit status 0 on success; on bad input or usage 2, with one line on stderr start
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -341,7 +342,10 @@ def cmd_bench(args) -> int:
     from .bench import format_table, machine_info, rows_to_frame, run_suite, select_cases
 
     select_cases(args.only)  # a bad --only fails before anything runs
+    if args.record and (args.quick or args.only):
+        raise ForceLfDError("bench: --record records the full suite only (without --quick and --only)")
     info = machine_info()
+    t0 = time.perf_counter()
     print("; ".join(f"{k} {v}" for k, v in info.items()) + ("; quick sizes" if args.quick else ""), flush=True)
     rows = run_suite(quick=args.quick, only=args.only,
                      progress=lambda name: print(f"running {name} ...", file=sys.stderr, flush=True))
@@ -353,6 +357,19 @@ def cmd_bench(args) -> int:
     if args.out:
         _write_csv(rows_to_frame(rows), args.out)
         print(f"wrote {args.out}")
+    if args.record:
+        from .atomic import atomic_write
+        from .bench import suite_record
+        from .jsonio import jsonable
+        from .paths import repo_root
+        from .readme import update_readme
+
+        target = repo_root() / "results" / "bench.json"
+        with atomic_write(target, "w", encoding="utf-8") as fh:
+            json.dump(jsonable(suite_record(rows, info, time.perf_counter() - t0)), fh, indent=2, sort_keys=True)
+            fh.write("\n")
+        changed = update_readme(repo_root() / "README.md", repo_root() / "results")
+        print(f"wrote {target}; README.md sections rewritten: {', '.join(changed) or 'none (unchanged)'}")
     return 0
 
 
@@ -482,6 +499,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--only", default=None, metavar="CASE",
                    help="run only these cases: names or prefixes, comma-separated (e.g. 'dp', 'hmm-large')")
     s.add_argument("--out", default=None, metavar="CSV", help="also write the rows to this CSV file")
+    s.add_argument("--record", action="store_true",
+                   help="write the full suite's rows to results/bench.json and regenerate README.md's "
+                        "performance table from it")
     s.set_defaults(func=cmd_bench, out_kind="file", inputs={})
     return p
 

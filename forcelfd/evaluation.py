@@ -288,6 +288,22 @@ def _fit(est: TrajectoryLearner, train: list[Demonstration], cache: KeypointCach
     return est.fit(train, cache=cache) if isinstance(est, ForceLfD) else est.fit(train)
 
 
+def _step(row: dict, what: str, where: str, errors: str, func: Callable, *args, **kwargs) -> object:
+    """``func(*args, **kwargs)`` timed into ``row[what + "_seconds"]``; a ForceLfDError (e.g. no Viterbi path of
+    non-zero probability) raised naming ``where`` (``errors="raise"``) or recorded in ``row["error"]`` (None
+    returned)."""
+    t0 = time.perf_counter()
+    try:
+        return func(*args, **kwargs)
+    except ForceLfDError as exc:
+        if errors == "raise":
+            raise ForceLfDError(f"{where}: {what}: {exc}") from None
+        row["error"] = f"{what}: {exc}"
+        return None
+    finally:
+        row[f"{what}_seconds"] = time.perf_counter() - t0
+
+
 def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, TrajectoryLearner], given: str,
               metrics: Callable, config, n_points: int, cache: KeypointCache, errors: str,
               keep: bool) -> tuple[list[dict], dict]:
@@ -302,28 +318,13 @@ def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, Tra
         row: dict[str, object] = {"method": label, "given": given, "fold": fold.index, "test_index": fold.test,
                                   "test_trial": test.name, "test_user": test.user, "n_train": len(train),
                                   "n_points": int(query.tau.size), "error": ""}
-        t0 = time.perf_counter()
-        try:
-            est = _fit(clone(template), train, cache)
-        except ForceLfDError as exc:
-            if errors == "raise":
-                raise ForceLfDError(f"fold {fold.index} (test {test.name}), {label}: fit: {exc}") from None
-            row["error"] = f"fit: {exc}"
-            est = None
-        row["fit_seconds"] = time.perf_counter() - t0
+        where = f"fold {fold.index} (test {test.name}), {label}"
+        est = _step(row, "fit", where, errors, lambda t: _fit(clone(t), train, cache), template)
         if est is not None:
-            t1 = time.perf_counter()
-            try:
-                if given != "keypoint-times" and est.uses_keypoint_times:
-                    gen = est.generate_at(query.tau, start=query.start)  # its own observation sequence (§3.5)
-                else:
-                    gen = est.generate(query.tau, start=query.start)
-            except ForceLfDError as exc:  # e.g. no Viterbi path of non-zero probability
-                if errors == "raise":
-                    raise ForceLfDError(f"fold {fold.index} (test {test.name}), {label}: generate: {exc}") from None
-                row["error"] = f"generate: {exc}"
-                gen = None
-            row["generate_seconds"] = time.perf_counter() - t1
+            # a learner of key-point times (an HMM) not given them generates its own observation sequence (§3.5)
+            own = given != "keypoint-times" and est.uses_keypoint_times
+            gen = _step(row, "generate", where, errors, est.generate_at if own else est.generate, query.tau,
+                        start=query.start)
             if gen is not None:
                 if keep:
                     generated[(label, fold.index)] = gen

@@ -310,7 +310,33 @@ def dtw_distance(reference: np.ndarray, generated: np.ndarray) -> float:
 
 
 # --------------------------------------------------------------------------------------------------- Fréchet
-def frechet_distance(reference: np.ndarray, generated: np.ndarray) -> float:
+#: Point-distance cells from which ``frechet_distance(..., backend="auto")`` uses the compiled recurrence (about
+#: 10 ns a cell against the NumPy path's 10 µs an anti-diagonal; importing numba and loading the kernel costs
+#: about 0.3 s once per process, so small problems, e.g. the simulated trials' 70 x 100, stay on NumPy).
+FRECHET_NUMBA_MIN_CELLS = 20_000
+_FRECHET_KERNEL: object = None  # None: not tried yet; False: numba unavailable
+
+
+def _frechet_kernel(required: bool):
+    global _FRECHET_KERNEL
+    if _FRECHET_KERNEL is None:
+        try:
+            from ._frechet_numba import frechet_from_cost
+        except ImportError as exc:
+            _FRECHET_KERNEL = False
+            why = f"{type(exc).__name__}: {exc}"
+            if required:
+                raise ForceLfDError(f"frechet_distance: backend 'numba' needs numba ({why}); pip install -r "
+                                    "environment.txt, or use backend='numpy'") from None
+        else:
+            _FRECHET_KERNEL = frechet_from_cost
+    if _FRECHET_KERNEL is False and required:
+        raise ForceLfDError("frechet_distance: backend 'numba' needs numba; pip install -r environment.txt, or use "
+                            "backend='numpy'")
+    return _FRECHET_KERNEL or None
+
+
+def frechet_distance(reference: np.ndarray, generated: np.ndarray, *, backend: str = "auto") -> float:
     """Discrete Fréchet distance (Eiter & Mannila 1994), Euclidean point distance [the arrays' unit].
 
     The least, over monotone couplings of the two point sequences (both start at their first points, end at their
@@ -321,6 +347,10 @@ def frechet_distance(reference: np.ndarray, generated: np.ndarray) -> float:
     ----------
     reference : ndarray, shape (n, d) or (n,)
     generated : ndarray, shape (m, d) or (m,)
+    backend : {"auto", "numba", "numpy"}
+        ``"numpy"``: the recurrence one anti-diagonal at a time (the reference); ``"numba"``: the compiled
+        recurrence (:mod:`forcelfd._frechet_numba`), the same result bit for bit; ``"auto"``: numba from
+        :data:`FRECHET_NUMBA_MIN_CELLS` point pairs when it is installed, else NumPy.
 
     Returns
     -------
@@ -328,14 +358,21 @@ def frechet_distance(reference: np.ndarray, generated: np.ndarray) -> float:
 
     Notes
     -----
-    The recurrence ``ca[i, j] = max(d(i, j), min(ca[i-1, j], ca[i-1, j-1], ca[i, j-1]))`` is evaluated one
-    anti-diagonal ``i + j = s`` at a time (vectorised along it), n + m - 1 NumPy steps.
+    The recurrence ``ca[i, j] = max(d(i, j), min(ca[i-1, j], ca[i-1, j-1], ca[i, j-1]))`` only compares the
+    point distances (``scipy.spatial.distance.cdist``), so every back-end gives the same number.  The NumPy path
+    evaluates it one anti-diagonal ``i + j = s`` at a time (vectorised along it), n + m - 1 NumPy steps.
     """
+    if backend not in ("auto", "numba", "numpy"):
+        raise ForceLfDError(f"frechet_distance: backend must be 'auto', 'numba' or 'numpy', got {backend!r}")
     a, b = _pair(reference, generated)
     from scipy.spatial.distance import cdist
 
     cost = cdist(a, b)
     n, m = cost.shape
+    if backend == "numba" or (backend == "auto" and n * m >= FRECHET_NUMBA_MIN_CELLS):
+        kernel = _frechet_kernel(required=backend == "numba")
+        if kernel is not None:
+            return float(kernel(cost))
     n_diag = n + m - 1
     # skewed storage: cell (i, j) at [i + j, i + 1]; column 0 and the cells off the grid are inf.  Row i of the
     # inf-padded (n, m + n) cost read with row length m + n - 1 starts i places later: [i, i + j] = cost[i, j]

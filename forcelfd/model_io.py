@@ -341,13 +341,9 @@ def read_model_file(path: str | os.PathLike[str]):
 
     if not isinstance(path, str | os.PathLike) or not str(path):
         raise ForceLfDError(f"ForceLfD.load: expected the path of a model file, got {path!r}")
-    from .checks import not_a_regular_file
+    from .checks import require_regular_file
 
-    path = Path(path)
-    kind = not_a_regular_file(path)
-    if kind is not None:
-        raise ForceLfDError(f"{path}: model file not found" if kind.startswith("missing")
-                            else f"{path}: a model must be a .npz file, but this is {kind}")
+    path = require_regular_file(Path(path), "model file not found", "a model must be a .npz file")
     try:
         with path.open("rb") as fh:
             magic = fh.read(4)

@@ -26,7 +26,7 @@ import pandas as pd
 from . import hmm, jsonio, model_io
 from .atomic import atomic_write
 from .cache import KeypointCache
-from .checks import brief, finite_number, not_a_regular_file
+from .checks import brief, finite_number, require_regular_file
 from .codebook import DECODE_MODES, Codebook
 from .data import MAGNITUDES, Demonstration
 from .errors import ForceLfDError, strict_keywords
@@ -266,12 +266,9 @@ class PipelineConfig:
         if isinstance(source, str) and source.lstrip().startswith("{"):
             text = source
         else:
-            path = Path(source)
+            path = require_regular_file(Path(source), "configuration file not found",
+                                        "the configuration must be a JSON file")
             where = str(path)
-            kind = not_a_regular_file(path)
-            if kind is not None:
-                raise ForceLfDError(f"{path}: configuration file not found" if kind.startswith("missing")
-                                    else f"{path}: the configuration must be a JSON file, but this is {kind}")
             try:
                 text = path.read_text(encoding="utf-8-sig")  # a byte-order mark, as Windows editors write, is fine
             except UnicodeDecodeError:

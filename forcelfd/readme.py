@@ -135,12 +135,19 @@ def _comparison(records: Mapping[str, Mapping]) -> str:
     return "\n".join(lines)
 
 
-#: Generated sections: name -> (the notebooks whose full-run records it is rendered from, the renderer; one
-#: notebook: the renderer gets its record, several: a mapping of notebook to record).
+def _performance(record: Mapping) -> str:
+    from .bench import record_markdown
+
+    return record_markdown(dict(record))
+
+
+#: Generated sections: name -> (the records it is rendered from: notebooks' full-run records, or ``bench``; one
+#: record: the renderer gets it, several: a mapping of name to record).
 SECTIONS: dict[str, tuple[str | tuple[str, ...], Callable[[Mapping], str]]] = {
     "paper-table": ("10_summary", _paper_table),
     "comparison": (("12_method_comparison", "13_lasa_benchmark"), _comparison),
     "benchmark": ("14_benchmark", _benchmark),
+    "performance": ("bench", _performance),
 }
 
 
@@ -149,8 +156,9 @@ def _stems(name: str) -> tuple[str, ...]:
     return (stems,) if isinstance(stems, str) else tuple(stems)
 
 
-def section_notebooks() -> list[str]:
-    """The notebooks whose full-run records (``results/<notebook>.json``) the generated sections render."""
+def section_records() -> list[str]:
+    """The records (``results/<name>.json``) the generated sections render: the notebooks' full-run records and
+    ``bench`` (the speed suite's, ``forcelfd bench --record``)."""
     return list(dict.fromkeys(s for name in SECTIONS for s in _stems(name)))
 
 
@@ -178,7 +186,7 @@ def collect_records(processed: str | os.PathLike[str], results: str | os.PathLik
     timings (:func:`without_timings`)."""
     out = []
     Path(results).mkdir(parents=True, exist_ok=True)
-    for stem in section_notebooks():
+    for stem in section_records():
         if notebooks is not None and stem not in notebooks:
             continue
         folder = Path(processed) / stem

@@ -219,10 +219,10 @@ def check_records(processed: str | os.PathLike[str], results: str | os.PathLike[
     (dict, list)
         The differences by notebook (a notebook with none is absent) and the notebooks compared.
     """
-    from .readme import section_notebooks, without_timings
+    from .readme import section_records, without_timings
     from .report import record_differences
 
-    stems = [s for s in section_notebooks() if s in notebooks]
+    stems = [s for s in section_records() if s in notebooks]
     differences: dict[str, list[str]] = {}
     for stem in stems:
         folder = Path(processed) / stem

@@ -7,8 +7,10 @@ README.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib.util
 import io
+import json
 import math
 import subprocess
 import sys
@@ -19,6 +21,7 @@ import pytest
 import forcelfd.simplify as S
 from forcelfd import bench
 from forcelfd.cli import main
+from forcelfd.errors import ForceLfDError
 
 COLUMNS = {"case", "description", "ours_s", "ours_cpu_s", "reference", "reference_s", "reference_cpu_s", "ratio",
            "agree", "memory_mib", "target", "met", "note", "sizes"}
@@ -189,3 +192,21 @@ def test_only_runs_the_selected_case_via_cli():
                          capture_output=True, text=True, timeout=900)
     assert res.returncode == 0, res.stderr
     assert "hmm-large" in res.stdout and "dp-rdp" not in res.stdout and "ratio" in res.stdout
+
+
+def test_only_a_full_suite_is_recorded(quick_run):
+    rows = bench.read_rows(quick_run[2].attrs["path"])
+    with pytest.raises(ForceLfDError, match="only a full-size suite is recorded"):
+        bench.suite_record(rows, bench.machine_info(), 1.0)
+    full = [dataclasses.replace(r, sizes="full") for r in rows]
+    record = bench.suite_record(full, {"cpu": "X", "cores": "2"}, 12.3)
+    text = bench.record_markdown(json.loads(json.dumps(record)))  # as read back from results/bench.json
+    assert text.startswith("Measured by `forcelfd bench --record` on ")
+    assert "(cpu X; cores 2); the suite took 12 s" in text
+    assert bench.format_table(full, markdown=True) in text
+    assert all(f"- `{r.case}`: {r.description}; " in text for r in full)
+
+
+def test_record_needs_the_full_suite_via_cli(capsys):
+    assert main(["bench", "--quick", "--record"]) == 2
+    assert "--record records the full suite only" in capsys.readouterr().err

@@ -192,14 +192,35 @@ def test_dtw_accepts_1d_series():
 @FAST
 @given(a=curve(7, 2), b=curve(7, 2))
 def test_frechet_matches_recursive_definition(a, b):
-    assert frechet_distance(a, b) == pytest.approx(bf_frechet(a, b), rel=1e-12, abs=1e-12)
+    for backend in ("numpy", "numba"):
+        assert frechet_distance(a, b, backend=backend) == pytest.approx(bf_frechet(a, b), rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("n,m", [(1, 1), (1, 9), (9, 1), (30, 45), (45, 30)])
-def test_frechet_matches_recursive_definition_sizes(n, m):
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_frechet_matches_recursive_definition_sizes(n, m, backend):
     rng = np.random.default_rng(n * m)
     a, b = rng.normal(size=(n, 3)), rng.normal(size=(m, 3))
-    assert frechet_distance(a, b) == pytest.approx(bf_frechet(a, b), rel=1e-12)
+    assert frechet_distance(a, b, backend=backend) == pytest.approx(bf_frechet(a, b), rel=1e-12)
+
+
+@FAST
+@given(a=curve(12, 2), b=curve(12, 2), step=st.sampled_from([0.0, 0.5, 1.0]))
+def test_frechet_compiled_equals_the_numpy_path_bit_for_bit(a, b, step):
+    """The compiled recurrence only compares the NumPy path's distances: equal to the last bit, ties included
+    (``step`` > 0 rounds the points to a grid, making many distances equal)."""
+    if step:
+        a, b = np.round(a / step) * step, np.round(b / step) * step
+    assert frechet_distance(a, b, backend="numba") == frechet_distance(a, b, backend="numpy")
+
+
+def test_frechet_auto_backend_and_bad_backend():
+    rng = np.random.default_rng(3)
+    a, b = rng.normal(size=(1000, 2)), rng.normal(size=(60, 2))  # 60,000 cells: auto takes the kernel
+    assert a.shape[0] * b.shape[0] >= metrics.FRECHET_NUMBA_MIN_CELLS
+    assert frechet_distance(a, b) == frechet_distance(a, b, backend="numpy") == frechet_distance(a, b, backend="numba")
+    with pytest.raises(ForceLfDError, match="backend must be 'auto', 'numba' or 'numpy'"):
+        frechet_distance(a, b, backend="c")
 
 
 @FAST

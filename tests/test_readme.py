@@ -52,6 +52,8 @@ def test_committed_records_hold_no_timings():
 
     assert without_timings({"a": 1, "seconds": 2.0, "b": [{"fit_seconds": 1, "c": 3}]}) == {"a": 1, "b": [{"c": 3}]}
     for path in sorted((ROOT / "results").glob("*.json")):
+        if path.name == "bench.json":  # the speed suite's record: its timings are its content
+            continue
         assert "seconds" not in path.read_text(encoding="utf-8"), f"{path.name} holds timings (they change every run)"
 
 

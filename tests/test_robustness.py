@@ -1,8 +1,10 @@
 """Robustness: every bad input gets one clear error, and nothing the user gave is lost.
 
 * The corpus in ``tests/data/bad/`` (see its README) goes through the command line, which must exit with
-  status 2 and print one ``forcelfd: error:`` line that names the file and the problem, with no traceback. It
-  also goes through the Python API, which must raise ``ForceLfDError`` with the same message.
+  status 2 and print one ``forcelfd: error:`` line that names the file and the problem, with no traceback
+  (``forcelfd.cli.main`` in the test process for every case, a real ``python -m forcelfd`` for a sample, which
+  must give the same). It also goes through the Python API, which must raise ``ForceLfDError`` with the same
+  message.
 * Hypothesis fuzzes the CSV reader, the metadata reader and the configuration parser. They may raise
   ``ForceLfDError`` and nothing else.
 * ``data/raw`` is unchanged by a full train/generate/evaluate run. An interrupted write leaves the old file,
@@ -22,7 +24,6 @@ import os
 import re
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -107,39 +108,72 @@ class CaseRun:
     input_unchanged: bool
 
 
-def _cli_case(case: str, out: Path, valid: Path) -> CaseRun:
+def _case_args(case: str, out: Path, valid: Path) -> list[str]:
     spec = _spec(case)
     inp = str(BAD / case / spec["input"])
-    out.mkdir(parents=True)
     if spec["kind"] == "dataset":
-        args = ["train", inp, "--out", str(out / "model.npz")]
-    elif spec["kind"] == "model":
-        args = ["generate", inp, "--out", str(out / "traj.csv")]
-    else:
-        args = ["train", str(valid), "--config", inp, "--out", str(out / "model.npz")]
+        return ["train", inp, "--out", str(out / "model.npz")]
+    if spec["kind"] == "model":
+        return ["generate", inp, "--out", str(out / "traj.csv")]
+    return ["train", str(valid), "--config", inp, "--out", str(out / "model.npz")]
+
+
+def _main_in_process(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    """``forcelfd.cli.main(args)`` in this process, from ``cwd``, with its exit status and output captured: the
+    command line without an interpreter start-up (0.6 s a case; :func:`test_cli_process_matches_in_process`
+    checks on a sample that a real ``python -m forcelfd`` process gives the same)."""
+    import contextlib
+    import io
+
+    out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                status = main(args)
+            except SystemExit as exc:  # argparse's --help / usage
+                status = exc.code if isinstance(exc.code, int) else 1
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess(["forcelfd", *args], status, out.getvalue(), err.getvalue())
+
+
+def _cli_case(case: str, out: Path, valid: Path, *, process: bool = False) -> CaseRun:
+    out.mkdir(parents=True)
+    args = _case_args(case, out, valid)
     before = _tree_digest(BAD / case)
-    proc = _run_cli(*args, cwd=out)
+    proc = _run_cli(*args, cwd=out) if process else _main_in_process(args, out)
     return CaseRun(proc, sorted(os.listdir(out)), _tree_digest(BAD / case) == before)
 
 
 @pytest.fixture(scope="module")
-def cli_case(request, tmp_path_factory, valid_dataset):
-    """``cli_case(name)`` → CaseRun. The runs of all the selected cases start in parallel the first time."""
+def cli_case(tmp_path_factory, valid_dataset):
+    """``cli_case(name)`` → CaseRun of the command line run in this process (once per case and worker)."""
     root = tmp_path_factory.mktemp("cli")
-    pool = ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2))
-    futures: dict = {}
+    runs: dict[str, CaseRun] = {}
 
-    def submit(case: str):
-        if case not in futures:
-            futures[case] = pool.submit(_cli_case, case, root / case, valid_dataset)
-        return futures[case]
+    def run(case: str) -> CaseRun:
+        if case not in runs:
+            runs[case] = _cli_case(case, root / case, valid_dataset)
+        return runs[case]
 
-    for item in request.session.items:
-        params = getattr(getattr(item, "callspec", None), "params", {})
-        if "cli_case" in getattr(item, "fixturenames", ()) and params.get("case") in CASES:
-            submit(params["case"])
-    yield lambda case: submit(case).result()
-    pool.shutdown(wait=True, cancel_futures=True)
+    return run
+
+
+#: Cases also run as a real ``python -m forcelfd`` process: the first of each kind, and a few more.
+PROCESS_CASES = sorted({next(c for c in CASES if _spec(c)["kind"] == kind) for kind in ("dataset", "model", "config")}
+                       | {c for c in ("csv_binary_garbage", "model_pickled", "meta_deeply_nested") if c in CASES})
+
+
+@pytest.mark.parametrize("case", PROCESS_CASES)
+def test_cli_process_matches_in_process(case, cli_case, tmp_path, valid_dataset):
+    """A real process exits 2 with the same one error line, writes nothing and changes no input."""
+    real = _cli_case(case, tmp_path / "out", valid_dataset, process=True)
+    in_process = cli_case(case)
+    msg = _error_line(real.proc)
+    assert msg == _error_line(in_process.proc)
+    assert real.proc.stdout == in_process.proc.stdout
+    assert real.written == [] and real.input_unchanged
 
 
 def _api(case: str, valid: Path) -> None:

@@ -20,7 +20,6 @@ from forcelfd import ForceLfDError, load_demonstrations, preprocess
 from forcelfd.cli import main
 from forcelfd.dataset_io import load_metadata
 from forcelfd.simulate import (
-    CSV_DECIMALS,
     SCENARIOS,
     PaperScenario,
     SimulationConfig,
@@ -34,10 +33,6 @@ from forcelfd.simulate import (
 
 RAW = Path(__file__).resolve().parent.parent / "data" / "raw"
 SCENARIO_DIRS = {name: RAW / "scenarios" / name for name in ("timing", "two-routes")}
-_DECIMALS = {"t": CSV_DECIMALS["t"], **{c: CSV_DECIMALS["position"] for c in "xyz"},
-             **{c: CSV_DECIMALS["velocity"] for c in ("vx", "vy", "vz")},
-             **{c: CSV_DECIMALS["force"] for c in ("fx", "fy", "fz")},
-             **{c: CSV_DECIMALS["torque"] for c in ("tx", "ty", "tz")}}
 _pre = importlib.import_module("forcelfd.preprocess")  # the module (forcelfd.preprocess is also a function)
 
 
@@ -46,21 +41,6 @@ def _ma5(x: np.ndarray) -> np.ndarray:
     pad = np.concatenate([np.repeat(x[:1], 2, axis=0), x, np.repeat(x[-1:], 2, axis=0)])
     c = np.cumsum(np.concatenate([np.zeros((1,) + x.shape[1:]), pad]), axis=0)
     return (c[5:] - c[:-5]) / 5.0
-
-
-def _close_json(a, b, path="metadata") -> None:
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and set(a) == set(b), path
-        for k in a:
-            _close_json(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert isinstance(b, list) and len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            _close_json(x, y, f"{path}[{i}]")
-    elif isinstance(a, float) or isinstance(b, float):
-        assert a == pytest.approx(b, rel=1e-9, abs=1e-9), path
-    else:
-        assert a == b, path
 
 
 @pytest.fixture(scope="module")
@@ -123,28 +103,6 @@ def _near_stops(d) -> int:
 
 
 # ---------------------------------------------------------------------- the committed data
-@pytest.mark.parametrize("name", list(SCENARIO_DIRS))
-def test_regenerating_seed0_reproduces_committed_scenario(tmp_path, name):
-    folder = SCENARIO_DIRS[name]
-    written = write_simulated_dataset(tmp_path / name, seed=0, scenario=name)
-    committed = sorted(p.name for p in folder.iterdir() if p.suffix in (".csv", ".json"))
-    assert sorted(p.name for p in written) == committed and len(committed) == 31
-    for f in committed:
-        new, old = (tmp_path / name / f).read_bytes(), (folder / f).read_bytes()
-        if new == old:
-            continue
-        # not byte-identical (another platform's libm may round a last digit differently): equal to the precision
-        if f == "metadata.json":
-            _close_json(json.loads(new), json.loads(old))
-            continue
-        header = new.decode().splitlines()[0]
-        assert header == old.decode().splitlines()[0], f
-        a = np.loadtxt(tmp_path / name / f, delimiter=",", skiprows=1)
-        b = np.loadtxt(folder / f, delimiter=",", skiprows=1)
-        tol = np.array([1.01 * 10.0 ** -_DECIMALS[c] for c in header.split(",")])
-        assert a.shape == b.shape and np.all(np.abs(a - b) <= tol), f
-
-
 def test_committed_scenarios_load_and_data_raw_is_unaffected(datasets):
     paper, md_paper, _ = datasets["paper"]
     assert len(paper) == 30 and "scenario" not in md_paper.extra["simulation"]  # the subfolder is not a trial

@@ -54,12 +54,18 @@ def _close_json(a, b, path="metadata") -> None:
 
 
 # ---------------------------------------------------------------------- the committed data
-def test_regenerating_seed0_reproduces_committed_data(tmp_path):
-    written = write_simulated_dataset(tmp_path / "raw", seed=0)
-    committed = sorted(p.name for p in RAW.iterdir() if p.suffix in (".csv", ".json"))
-    assert sorted(p.name for p in written) == committed
+#: The committed seed-0 datasets by scenario: data/raw (the paper's) and data/raw/scenarios/<name>.
+COMMITTED = {"paper": RAW, "timing": RAW / "scenarios" / "timing", "two-routes": RAW / "scenarios" / "two-routes"}
+
+
+@pytest.mark.parametrize("scenario", list(COMMITTED))
+def test_regenerating_seed0_reproduces_committed_data(tmp_path, scenario):
+    folder = COMMITTED[scenario]
+    written = write_simulated_dataset(tmp_path / "raw", seed=0, scenario=scenario)
+    committed = sorted(p.name for p in folder.iterdir() if p.suffix in (".csv", ".json"))
+    assert sorted(p.name for p in written) == committed and len(committed) == 31
     for name in committed:
-        new, old = (tmp_path / "raw" / name).read_bytes(), (RAW / name).read_bytes()
+        new, old = (tmp_path / "raw" / name).read_bytes(), (folder / name).read_bytes()
         if new == old:
             continue
         # Not byte-identical (another platform's libm may round a last digit differently): numerically equal
@@ -70,10 +76,9 @@ def test_regenerating_seed0_reproduces_committed_data(tmp_path):
         h_new, h_old = new.decode().splitlines()[0], old.decode().splitlines()[0]
         assert h_new == h_old, name
         a = np.loadtxt(tmp_path / "raw" / name, delimiter=",", skiprows=1)
-        b = np.loadtxt(RAW / name, delimiter=",", skiprows=1)
-        assert a.shape == b.shape, name
+        b = np.loadtxt(folder / name, delimiter=",", skiprows=1)
         tol = np.array([1.01 * 10.0 ** -_DECIMALS_BY_COLUMN[c] for c in h_new.split(",")])
-        assert np.all(np.abs(a - b) <= tol), name
+        assert a.shape == b.shape and np.all(np.abs(a - b) <= tol), name
 
 
 def test_committed_data_loads_and_is_marked_simulated():
