@@ -204,6 +204,12 @@ class TrajectoryLearner:
             valid[key].set_params(**sub_params)
         return self
 
+    def __sklearn_tags__(self):
+        """scikit-learn's estimator tags (:func:`sklearn.utils.get_tags`): those of a plain ``BaseEstimator``."""
+        from sklearn.base import BaseEstimator  # on first use only: the import costs about 1 s
+
+        return BaseEstimator.__sklearn_tags__(self)
+
     def __repr__(self) -> str:
         """``Name(param=value, ...)`` with the parameters that differ from the constructor's defaults."""
         sig = inspect.signature(type(self).__init__).parameters

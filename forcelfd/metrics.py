@@ -322,7 +322,7 @@ def _frechet_kernel(required: bool):
     if _FRECHET_KERNEL is None:
         try:
             from ._frechet_numba import frechet_from_cost
-        except ImportError as exc:
+        except Exception as exc:  # noqa: BLE001 - ImportError, or numba failing to load against this NumPy
             _FRECHET_KERNEL = False
             why = f"{type(exc).__name__}: {exc}"
             if required:

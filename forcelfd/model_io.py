@@ -353,7 +353,8 @@ def read_model_file(path: str | os.PathLike[str]):
         raise ForceLfDError(f"{path}: not a readable forcelfd model file (not an .npz archive; model files are "
                             "written by 'forcelfd train' or ForceLfD.save)")
     try:
-        with np.load(path, allow_pickle=False) as z:
+        # the file is opened here: np.load(path) leaks its own handle when the archive is damaged (BadZipFile)
+        with path.open("rb") as fh, np.load(fh, allow_pickle=False) as z:
             header = jsonio.loads(bytes(z["header"]).decode(), str(path))
             arrays = {k: z[k] for k in z.files if k != "header"}
     except Exception as exc:  # zipfile/np/json errors of a damaged file: one clear message

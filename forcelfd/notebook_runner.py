@@ -52,6 +52,9 @@ class NotebookCellError(ForceLfDError):
         super().__init__(message)
         self.cell, self.ename, self.evalue, self.exec_count = cell, ename, evalue, exec_count
 
+    def __reduce__(self):  # picklable (raised in a worker process of ``forcelfd reproduce --jobs``)
+        return type(self), (str(self), self.cell, self.ename, self.evalue, self.exec_count)
+
 
 def read_notebook(notebook: str | os.PathLike[str]):
     import nbformat

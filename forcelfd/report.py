@@ -40,20 +40,24 @@ def write_record(path: str | os.PathLike[str], record: Mapping) -> Path:
     return path
 
 
-def record_differences(fresh: object, committed: object, *, rel: float = 1e-9, limit: int = 20) -> list[str]:
-    """Where two records differ, one line each (``path: committed -> fresh``), at most ``limit`` lines.
+def record_differences(fresh: object, committed: object, *, rel: float = 1e-9, abs_tol: float = 1e-12,
+                       limit: int = 20) -> list[str]:
+    """Where two records differ, one line each (``path: committed -> fresh``), at most ``limit`` lines (then one
+    more saying how many were left out).
 
-    Numbers are equal within ``rel`` relative difference (NaN equals NaN; booleans must be equal); strings,
-    ``None`` and the keys of every mapping must match exactly; lists must have the same length.
+    Numbers are equal within ``rel`` relative or ``abs_tol`` absolute difference (a committed 0 against a fresh
+    1e-17 is no difference; NaN equals NaN; booleans must be equal); strings, ``None`` and the keys of every
+    mapping must match exactly; lists must have the same length.
     """
     out: list[str] = []
+    cap = 100_000  # differences counted at most (the message says "at least")
 
     def walk(a: object, b: object, where: str) -> None:
-        if len(out) >= limit:
+        if len(out) >= cap:
             return
         if isinstance(a, Mapping) and isinstance(b, Mapping):
             for key in sorted(set(a) | set(b), key=str):
-                if len(out) >= limit:
+                if len(out) >= cap:
                     return
                 if key not in b:
                     out.append(f"{where}/{key}: only in the fresh record")
@@ -67,20 +71,23 @@ def record_differences(fresh: object, committed: object, *, rel: float = 1e-9, l
                 out.append(f"{where}: {len(b)} entries -> {len(a)}")
                 return
             for i, (x, y) in enumerate(zip(a, b, strict=True)):
-                if len(out) >= limit:
+                if len(out) >= cap:
                     return
                 walk(x, y, f"{where}[{i}]")
             return
         numbers = (int, float)
         if (isinstance(a, numbers) and isinstance(b, numbers) and not isinstance(a, bool)
                 and not isinstance(b, bool)):
-            if (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=rel, abs_tol=0.0):
+            if (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=rel, abs_tol=abs_tol):
                 return
         elif a == b and type(a) is type(b):
             return
         out.append(f"{where or '/'}: {b!r} -> {a!r}")
 
     walk(fresh, committed, "")
+    if len(out) > limit:
+        more = len(out) - limit
+        return out[:limit] + [f"... and {more:,}{'+' if len(out) >= cap else ''} more"]
     return out
 
 

@@ -18,7 +18,7 @@ import os
 import shutil
 import time
 from collections.abc import Mapping
-from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 from .errors import ForceLfDError
@@ -128,13 +128,14 @@ def reproduce(
     """
     from tqdm.auto import tqdm
 
-    from .notebook_runner import execute_notebook, notebook_parameters
+    from .notebook_runner import notebook_parameters
 
     jobs = default_jobs() if jobs is None else jobs
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ForceLfDError(f"reproduce: jobs must be a positive integer, got {jobs!r}")
     default_out = repo_root() / "_build" / ("check" if check else "notebooks")
-    out_dir = Path(out) if out else default_out
+    # absolute: the notebooks run in their own folder, where a relative path would mean something else
+    out_dir = (Path(out) if out else default_out).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = notebook_paths(only, folder)
     processed = out_dir / "processed" if check else processed_dir()
@@ -142,39 +143,30 @@ def reproduce(
     def params_for(nb: Path) -> dict:
         params = dict(parameters or {})
         if check:
-            own = {"out_dir": str(processed / nb.stem), "figures_dir": str(out_dir / "figures"), "reduced": False}
             names = notebook_parameters(nb)
-            params.update({k: v for k, v in own.items() if k in names})
+            missing = [k for k in ("out_dir", "figures_dir") if k not in names]
+            if missing:
+                raise ForceLfDError(f"{nb}: has no {' or '.join(missing)} parameter, so --check cannot keep its "
+                                    "outputs out of the repository")
+            params.update({k: v for k, v in {"out_dir": str(processed / nb.stem),
+                                              "figures_dir": str(out_dir / "figures"),
+                                              "reduced": False}.items() if k in names})
+            shutil.rmtree(processed / nb.stem, ignore_errors=True)  # never compare an earlier check's record
         return params
 
-    def run(nb: Path) -> float:
-        t0 = time.perf_counter()
-        execute_notebook(nb, out_dir / nb.name, params_for(nb), kernel_name=kernel_name)
-        return time.perf_counter() - t0
-
+    tasks = {nb: (str(nb), str(out_dir / nb.name), params_for(nb), kernel_name) for nb in paths}
     seconds: dict[Path, float] = {}
     bar = tqdm(total=len(paths), desc="notebooks", unit="nb", disable=not progress)
-    if jobs == 1 or len(paths) == 1:
-        for nb in paths:
-            bar.set_postfix_str(nb.name)
-            seconds[nb] = run(nb)
-            bar.update()
-    else:
-        order = sorted(paths, key=lambda p: -EXPECTED_SECONDS.get(p.stem, DEFAULT_SECONDS))  # stable
-        with ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="forcelfd-reproduce") as pool:
-            futures = {pool.submit(run, nb): nb for nb in order}
-            pending = set(futures)
-            while pending:
-                done_now, pending = wait(pending, return_when=FIRST_EXCEPTION)
-                for fut in done_now:
-                    if fut.exception() is not None:
-                        for other in pending:
-                            other.cancel()
-                        raise fut.exception()
-                    seconds[futures[fut]] = fut.result()
-                    bar.set_postfix_str(futures[fut].name)
-                    bar.update()
-    bar.close()
+    try:
+        if jobs == 1 or len(paths) == 1:
+            for nb in paths:
+                bar.set_postfix_str(nb.name)
+                seconds[nb] = _execute(*tasks[nb])
+                bar.update()
+        else:
+            seconds.update(_execute_in_processes(tasks, jobs, bar))
+    finally:
+        bar.close()
     done = [(nb.name, seconds[nb]) for nb in paths]
     ran = [nb.stem for nb in paths]
     summary = None
@@ -199,6 +191,44 @@ def reproduce(
         readme = update_readme(repo_root() / "README.md", repo_root() / "results")
     return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme,
             "differences": differences, "checked": checked}
+
+
+def _execute(notebook: str, output: str, parameters: dict, kernel_name: str | None) -> float:
+    """Execute one notebook (papermill); its wall-clock seconds."""
+    from .notebook_runner import execute_notebook
+
+    t0 = time.perf_counter()
+    execute_notebook(notebook, output, parameters, kernel_name=kernel_name)
+    return time.perf_counter() - t0
+
+
+def _execute_in_processes(tasks: dict, jobs: int, bar) -> dict:
+    """Run :func:`_execute` for every task in ``jobs`` worker processes (papermill changes the process's working
+    directory while it runs a notebook, so two at once need two processes), the longest first.  At the first
+    failure, or on Ctrl-C, the notebooks not yet started are cancelled, the running ones finish, and the error
+    is raised."""
+    import multiprocessing
+
+    order = sorted(tasks, key=lambda p: -EXPECTED_SECONDS.get(p.stem, DEFAULT_SECONDS))  # stable
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+    seconds = {}
+    queue, running = list(order), {}
+    try:
+        while queue or running:
+            while queue and len(running) < jobs:  # hand out one per free worker: nothing waits in the pool
+                nb = queue.pop(0)
+                running[pool.submit(_execute, *tasks[nb])] = nb
+            done_now, _ = wait(running, return_when=FIRST_COMPLETED)
+            for fut in sorted(done_now, key=lambda f: order.index(running[f])):
+                nb = running.pop(fut)
+                if fut.exception() is not None:
+                    raise fut.exception()
+                seconds[nb] = fut.result()
+                bar.set_postfix_str(nb.name)
+                bar.update()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return seconds
 
 
 def default_jobs() -> int:

@@ -75,6 +75,14 @@ def test_clone_and_set_params(name):
     assert est.set_params() is est
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_sklearn_tags(name):
+    from sklearn.utils import get_tags
+
+    tags = get_tags(learners.make(name))
+    assert tags == get_tags(BaseEstimator()) and tags.estimator_type is None
+
+
 def test_set_params_unknown_name_is_sklearns_error_type():
     est = learners.make("mean")
     with pytest.raises(ValueError, match="invalid parameter 'n_componentz' for MeanTrajectory") as exc:

@@ -214,11 +214,17 @@ def test_frechet_compiled_equals_the_numpy_path_bit_for_bit(a, b, step):
     assert frechet_distance(a, b, backend="numba") == frechet_distance(a, b, backend="numpy")
 
 
-def test_frechet_auto_backend_and_bad_backend():
+def test_frechet_auto_backend_and_bad_backend(monkeypatch):
     rng = np.random.default_rng(3)
     a, b = rng.normal(size=(1000, 2)), rng.normal(size=(60, 2))  # 60,000 cells: auto takes the kernel
     assert a.shape[0] * b.shape[0] >= metrics.FRECHET_NUMBA_MIN_CELLS
+    kernel = metrics._frechet_kernel(required=True)
+    calls = []
+    monkeypatch.setattr(metrics, "_FRECHET_KERNEL", lambda cost: calls.append(cost.shape) or kernel(cost))
     assert frechet_distance(a, b) == frechet_distance(a, b, backend="numpy") == frechet_distance(a, b, backend="numba")
+    assert calls == [(1000, 60), (1000, 60)]  # auto and numba used the kernel, numpy did not
+    frechet_distance(a[:100], b[:50])  # 5,000 cells: auto stays on NumPy
+    assert len(calls) == 2
     with pytest.raises(ForceLfDError, match="backend must be 'auto', 'numba' or 'numpy'"):
         frechet_distance(a, b, backend="c")
 

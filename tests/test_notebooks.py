@@ -6,6 +6,7 @@ The notebooks themselves are executed by nbval (``pytest --nbval-lax notebooks``
 from __future__ import annotations
 
 import json
+import os
 
 import nbformat
 import pytest
@@ -57,7 +58,7 @@ def test_reproduce_runs_and_names_failing_cell(tmp_path):
     # the failing cell is cell 1 of the source notebook, whether or not papermill injected a parameters cell
     for parameters in ({"value": 1}, None):
         with pytest.raises(ForceLfDError, match=r"01_ok.ipynb: cell 1 \(0-based.*AssertionError"):
-            reproduce(tmp_path / "out", parameters=parameters, progress=False, folder=src)
+            reproduce(tmp_path / "out", parameters=parameters, progress=False, folder=src, jobs=1)
     with pytest.raises(ForceLfDError, match="no notebooks match"):
         notebook_paths("99", src)
 
@@ -105,21 +106,43 @@ def test_cli_reproduce_exits_non_zero_naming_notebook_and_cell(tmp_path, monkeyp
 
 
 def test_reproduce_jobs_runs_them_at_once_and_stops_at_a_failure(tmp_path):
+    """Two at once (worker processes); at a failure the queued notebooks are not started, the running ones
+    finish, the error names the notebook and cell, and the caller's working directory is unchanged."""
     src = tmp_path / "nbs"
     src.mkdir()
-    for i in (1, 2):  # each records when it ran; with two jobs they overlap
+    for i, sleep in ((1, 0.5), (2, 5.0)):  # each records when it ran; with two jobs they overlap
         _write_nb(src / f"0{i}_nb.ipynb", [f"out = {str(tmp_path)!r}",
-                                          f"import time, pathlib\nt0 = time.time(); time.sleep(1.0)\n"
+                                          f"import time, pathlib\nt0 = time.time(); time.sleep({sleep})\n"
                                           f"pathlib.Path(out, '0{i}').write_text(f'{{t0}} {{time.time()}}')"])
-    _write_nb(src / "03_bad.ipynb", ["x = 1", "assert x == 2"])  # starts when 01 or 02 ends, and fails
+    _write_nb(src / "03_bad.ipynb", ["x = 1", "assert x == 2"])  # starts when 01 ends, fails while 02 runs
+    _write_nb(src / "04_late.ipynb", [f"out = {str(tmp_path)!r}", "import pathlib\npathlib.Path(out, '04').touch()"])
+    here = os.getcwd()
     with pytest.raises(ForceLfDError, match=r"03_bad.ipynb: cell 1 \(0-based.*AssertionError"):
         reproduce(tmp_path / "out", jobs=2, progress=False, folder=src)
+    assert os.getcwd() == here
     spans = {i: [float(v) for v in (tmp_path / f"0{i}").read_text().split()] for i in (1, 2)}
     assert spans[1][0] < spans[2][1] and spans[2][0] < spans[1][1], f"not run at once: {spans}"
-    res = reproduce(tmp_path / "out", only="01-02", jobs=2, progress=False, folder=src)
-    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "02_nb.ipynb"]  # reported in numerical order
+    assert not (tmp_path / "04").exists(), "a notebook queued behind the failure was started"
+    res = reproduce(tmp_path / "out", only="01,04", jobs=2, progress=False, folder=src)
+    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "04_late.ipynb"]  # reported in numerical order
     with pytest.raises(ForceLfDError, match="jobs must be a positive integer"):
         reproduce(tmp_path / "out", jobs=0, progress=False, folder=src)
+
+
+def test_reproduce_check_with_a_relative_out_and_a_notebook_without_out_dir(tmp_path, monkeypatch):
+    src = tmp_path / "nbs"
+    src.mkdir()
+    _write_nb(src / "01_rec.ipynb", ['out_dir = ""\nfigures_dir = ""',
+                                     "import json, pathlib\np = pathlib.Path(out_dir)\np.mkdir(parents=True)\n"
+                                     "(p / 'record.json').write_text(json.dumps({'reduced': False, 'x': 1}))"])
+    _write_nb(src / "02_plain.ipynb", ["x = 1", "y = 2"])
+    monkeypatch.chdir(tmp_path)
+    res = reproduce("rel/out", only="01", check=True, progress=False, folder=src)
+    assert (tmp_path / "rel" / "out" / "processed" / "01_rec" / "record.json").is_file()
+    assert sorted(p.name for p in src.iterdir()) == ["01_rec.ipynb", "02_plain.ipynb"]  # nothing beside them
+    assert res["out"] == tmp_path / "rel" / "out" and res["checked"] == [] and res["differences"] == {}
+    with pytest.raises(ForceLfDError, match="02_plain.ipynb: has no out_dir or figures_dir parameter"):
+        reproduce("rel/out", only="02", check=True, progress=False, folder=src)
 
 
 def _digest(*paths):

@@ -47,4 +47,7 @@ def test_record_differences():
         "/a: 1.0 -> 1.000001", "/b: 2 entries -> 3", "/c: nan -> 0.0",
         "/d: missing from the fresh record", "/e: 1 -> True", "/n/new: only in the fresh record"]
     assert report.record_differences(fresh, committed, rel=1e-3)[0] == "/b: 2 entries -> 3"
-    assert len(report.record_differences({str(i): i for i in range(50)}, {}, limit=5)) == 5
+    cut = report.record_differences({str(i): i for i in range(50)}, {}, limit=5)
+    assert len(cut) == 6 and cut[-1] == "... and 45 more"
+    assert report.record_differences({"z": 1e-17}, {"z": 0.0}) == []  # absolute tolerance near zero
+    assert report.record_differences({"z": 1e-6}, {"z": 0.0}) == ["/z: 0.0 -> 1e-06"]

@@ -124,18 +124,22 @@ def _main_in_process(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     checks on a sample that a real ``python -m forcelfd`` process gives the same)."""
     import contextlib
     import io
+    import warnings
 
     out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
     os.chdir(cwd)
     try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
+                warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")  # every warning, as a fresh process would print it, on stderr
             try:
                 status = main(args)
             except SystemExit as exc:  # argparse's --help / usage
-                status = exc.code if isinstance(exc.code, int) else 1
+                status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     finally:
         os.chdir(here)
-    return subprocess.CompletedProcess(["forcelfd", *args], status, out.getvalue(), err.getvalue())
+    text = "".join(warnings.formatwarning(w.message, w.category, w.filename, w.lineno) for w in caught)
+    return subprocess.CompletedProcess(["forcelfd", *args], status, out.getvalue(), text + err.getvalue())
 
 
 def _cli_case(case: str, out: Path, valid: Path, *, process: bool = False) -> CaseRun:
