@@ -196,7 +196,8 @@ def cmd_train(args) -> int:
     model.fit(demos)
     model.save(args.out)
     s = model.summary()
-    print(f"trained on {s['n_demos']} demonstrations: {s['features']} features, {s['n_states']} states, "
+    print(f"trained on {s['n_demos']} demonstration{'s' * (s['n_demos'] != 1)}: {s['features']} features, "
+          f"{s['n_states']} states, "
           f"{s['n_time_groups']} time groups, {s['keypoints_mean']:.1f} key points on average; wrote {args.out}")
     return 0
 
@@ -323,11 +324,13 @@ def cmd_reproduce(args) -> int:
         print(Path(res["summary"]).read_text(encoding="utf-8"))
     if res.get("readme_sections"):
         print(f"README.md sections rewritten from results/: {', '.join(res['readme_sections'])}")
-    print(f"{len(res['notebooks'])} notebooks in {wall:.1f} s wall ({jobs} at a time)")
+    n = len(res["notebooks"])
+    print(f"{n} notebook{'s' * (n != 1)} in {wall:.1f} s wall ({jobs} at a time)")
     if not args.check:
         print(f"executed notebooks in {res['out']}; figures in figures/")
         return 0
-    print(f"check: executed notebooks, records and figures in {res['out']}; the repository was not written")
+    print(f"check: executed notebooks, records and figures in {res['out']}; figures/, results/, data/ and README.md "
+          "were not written")
     for stem, lines in res["differences"].items():
         print(f"forcelfd: check: {stem}: the fresh record differs from results/{stem}.json:", file=sys.stderr)
         for line in lines:
@@ -457,7 +460,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on a Dask cluster at this address")
     s.set_defaults(func=cmd_sweep, out_kind="folder", inputs={"notebook": "notebook", "grid": "grid file"})
 
-    s = sub.add_parser("reproduce", help="execute the numbered notebooks in order (papermill), refresh figures/")
+    s = sub.add_parser("reproduce", help="execute the numbered notebooks (papermill; one per core at once, the "
+                                        "longest first), refresh figures/")
     s.add_argument("--out", default=None, help="folder for the executed notebooks (default _build/notebooks)")
     s.add_argument("--only", default=None, metavar="PATTERN",
                    help="run only notebooks whose name matches: comma-separated globs, substrings or number "

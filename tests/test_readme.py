@@ -66,3 +66,25 @@ def test_the_test_command_is_one_everywhere():
     assert f"&& {command}" in readme
     ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines() if line.strip()]
     assert command in ci
+
+
+def test_the_command_line_block_names_every_option():
+    """Each subcommand's line(s) in README's Command line block give every option its parser has."""
+    import argparse
+
+    from forcelfd.cli import build_parser
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = text.split("## Command line", 1)[1].split("```bash", 1)[1].split("```", 1)[0]
+    entries: dict[str, str] = {}
+    for line in block.replace("\\\n", " ").splitlines():
+        words = line.split()
+        if len(words) >= 2 and words[0] == "forcelfd":
+            entries[words[1]] = entries.get(words[1], "") + " " + line
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(entries) == set(sub.choices), "a subcommand is missing from (or extra in) README's block"
+    for name, parser in sub.choices.items():
+        for action in parser._actions:
+            if action.option_strings and "--help" not in action.option_strings:
+                option = max(action.option_strings, key=len)
+                assert option in entries[name], f"README's Command line block lacks {name} {option}"
