@@ -72,6 +72,24 @@ def _preprocess_all(model, demos, skip_bad: bool):
     return out
 
 
+def _skip_lacking(cfg, demos, skip_bad: bool):
+    """With ``--skip-bad``, skip the trials that lack a magnitude the configuration learns (e.g. a trial without
+    torque among trials with it), each with its reason; without it, keep them (fitting names the first)."""
+    if not skip_bad:
+        return demos
+    out = []
+    for d in demos:
+        missing = [m for m in cfg.magnitudes if not d.axes(m)]
+        if missing:
+            print(f"forcelfd: skipped {d.label}: has no {', '.join(missing)} data, which the other trials have and "
+                  f"the model learns", file=sys.stderr)
+        else:
+            out.append(d)
+    if not out:
+        raise ForceLfDError("no demonstrations left after skipping the bad ones")
+    return out
+
+
 def _check_outputs(args) -> None:
     """Refuse, before any work, an output that would overwrite or write into one of the command's inputs.
 
@@ -192,7 +210,9 @@ def cmd_train(args) -> int:
     cfg, applied = _variant(_base_config(args.config), args.variant, args.config is not None)
     print(_used(args, applied))
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
-    model = ForceLfD(_fit_magnitudes(cfg, demos, args.config is not None))
+    cfg = _fit_magnitudes(cfg, demos, args.config is not None)
+    demos = _skip_lacking(cfg, demos, args.skip_bad)
+    model = ForceLfD(cfg)
     model.fit(demos)
     model.save(args.out)
     s = model.summary()
@@ -243,6 +263,7 @@ def cmd_evaluate(args) -> int:
     cfg, applied = _variant(_base_config(args.config), args.variant, args.config is not None)
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
     cfg = _fit_magnitudes(cfg, demos, args.config is not None)
+    demos = _skip_lacking(cfg, demos, args.skip_bad)
     print(_used(args, applied))
     if args.methods:
         from .compare import compare_methods, summarise

@@ -1131,3 +1131,22 @@ def test_empty_only_is_refused_by_reproduce_and_bench(capsys, monkeypatch):
         assert main([command, "--only", ""]) == 2
         err = capsys.readouterr().err.splitlines()
         assert len(err) == 1 and err[0].startswith(PREFIX) and "--only" in err[0], (command, err)
+
+
+def _without_torque(csv_text: str) -> str:
+    rows = [line.split(",") for line in csv_text.strip().splitlines()]
+    return "\n".join(",".join(r[:10]) for r in rows) + "\n"  # t, x y z, vx vy vz, fx fy fz
+
+
+def test_skip_bad_skips_a_trial_without_a_learned_magnitude(tmp_path):
+    """A trial without torque among trials with it: named and kept out with --skip-bad, an error without."""
+    folder = write_folder(tmp_path / "data", {"a.csv": synthetic_csv(seed=1), "b.csv": _without_torque(synthetic_csv(
+        seed=2)), "c.csv": synthetic_csv(seed=3)})
+    msg = _error_line(_run_cli("train", str(folder), "--out", str(tmp_path / "m0.npz")))
+    assert "b.csv" in msg and "lacks column(s) tx, ty, tz" in msg
+    proc = _run_cli("train", str(folder), "--out", str(tmp_path / "m.npz"), "--skip-bad")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr.splitlines() == [f"forcelfd: skipped {folder / 'b.csv'}: has no torque data, which the other "
+                                        "trials have and the model learns"]
+    assert "trained on 2 demonstrations" in proc.stdout
+    assert ForceLfD.load(tmp_path / "m.npz").train_labels_ == ["a", "c"]
