@@ -40,13 +40,13 @@ if _WORKER:
 #: order they give matters.
 #: Files not listed count :data:`DEFAULT_SECONDS`.
 SERIAL_SECONDS: dict[str, float] = {
-    "tests/test_robustness.py": 30, "tests/test_sweep.py": 36, "tests/test_cli.py": 32,
-    "tests/test_notebooks.py": 25, "tests/test_bench.py": 17, "notebooks/12_method_comparison.ipynb": 14,
-    "tests/test_browser.py": 13, "notebooks/14_benchmark.ipynb": 11, "notebooks/13_lasa_benchmark.ipynb": 10,
-    "notebooks/11_sensitivity_analysis.ipynb": 8, "tests/test_simplify.py": 7, "tests/test_user_journeys.py": 7,
-    "tests/test_output_safety.py": 5, "notebooks/02_preprocessing_normalisation.ipynb": 5,
-    "notebooks/05_motion_only.ipynb": 5, "tests/test_evaluation.py": 4, "notebooks/01_data_acquisition.ipynb": 4,
-    "notebooks/08_motion_full_force_torque.ipynb": 4, "notebooks/04_codebook_hmm.ipynb": 4,
+    "tests/test_notebooks.py": 38, "tests/test_sweep.py": 38, "tests/test_robustness.py": 20,
+    "tests/test_cli.py": 19, "tests/test_bench.py": 15, "notebooks/12_method_comparison.ipynb": 14,
+    "tests/test_browser.py": 13, "notebooks/11_sensitivity_analysis.ipynb": 12, "notebooks/14_benchmark.ipynb": 11,
+    "notebooks/13_lasa_benchmark.ipynb": 11, "tests/test_user_journeys.py": 7, "tests/test_simplify.py": 6,
+    "notebooks/02_preprocessing_normalisation.ipynb": 5, "notebooks/05_motion_only.ipynb": 5,
+    "notebooks/01_data_acquisition.ipynb": 4, "notebooks/08_motion_full_force_torque.ipynb": 4,
+    "notebooks/04_codebook_hmm.ipynb": 4, "notebooks/03_keypoint_simplification.ipynb": 4,
 }
 DEFAULT_SECONDS = 3.0
 #: Files whose tests are independent and cheap to set up: handed out test by test under ``--dist loadgroup``.

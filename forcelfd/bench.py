@@ -791,6 +791,12 @@ def _subprocess_tree(args: Sequence[str], cwd: str | os.PathLike[str], env: dict
     return _timed_tree(lambda: subprocess.run(list(args), cwd=cwd, env=env, capture_output=True, text=True))
 
 
+def _fresh_env() -> dict[str, str]:
+    """This process's environment without the test suite's variables (``FORCELFD_QUICK*``, ``PYTEST_*``), so a
+    command timed from inside pytest runs as a user's would (full notebooks, no worker folders)."""
+    return {k: v for k, v in os.environ.items() if not k.startswith(("FORCELFD_QUICK", "PYTEST_"))}
+
+
 def _tail(text: str, lines: int = 3) -> str:
     return " | ".join(line.strip() for line in text.strip().splitlines()[-lines:])
 
@@ -810,10 +816,9 @@ def case_reproduce(sizes: Sizes) -> list[BenchRow]:
     budget = 240.0
     only = ["--only", "05"] if sizes.quick else []
     with tempfile.TemporaryDirectory(prefix="forcelfd-bench-reproduce-") as tmp:
-        env = {k: v for k, v in os.environ.items() if k not in ("FORCELFD_QUICK", "FORCELFD_QUICK_OUT")}
         wall, cpu, proc = _subprocess_tree(
             [sys.executable, "-m", "forcelfd", "reproduce", "--check", "--jobs", "2", "--no-progress", "--out",
-             str(Path(tmp) / "out"), *only], cwd=repo_root(), env=env)
+             str(Path(tmp) / "out"), *only], cwd=repo_root(), env=_fresh_env())
     per_nb = [line for line in proc.stdout.splitlines() if line.endswith(" s") and ".ipynb: " in line]
     slowest = sorted(per_nb, key=lambda line: -float(line.rsplit(": ", 1)[1][:-2]))[:3]
     ok = proc.returncode == 0
@@ -844,9 +849,8 @@ def case_test_suite(sizes: Sizes) -> list[BenchRow]:
         return [BenchRow("test-suite", "the README's test command", math.nan, math.nan,
                          f"target {budget:g} s (not run at quick sizes)", target=target,
                          note="not run at the quick sizes (the test suite itself runs them)")]
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("FORCELFD_QUICK", "PYTEST_"))}
     wall, cpu, proc = _subprocess_tree([sys.executable, *TEST_COMMAND[1:], "-q", "-p", "no:cacheprovider"],
-                                       cwd=repo_root(), env=env)
+                                       cwd=repo_root(), env=_fresh_env())
     ok = proc.returncode == 0
     summary = next((line.strip("= ") for line in reversed(proc.stdout.splitlines()) if " in " in line
                     and ("passed" in line or "failed" in line)), "no summary line")

@@ -6,7 +6,6 @@ Exit status 0 on success; on bad input or usage 2, with one line on stderr start
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Sequence
@@ -382,16 +381,13 @@ def cmd_bench(args) -> int:
         _write_csv(rows_to_frame(rows), args.out)
         print(f"wrote {args.out}")
     if args.record:
-        from .atomic import atomic_write
         from .bench import suite_record
-        from .jsonio import jsonable
         from .paths import repo_root
         from .readme import update_readme
+        from .report import write_record
 
-        target = repo_root() / "results" / "bench.json"
-        with atomic_write(target, "w", encoding="utf-8") as fh:
-            json.dump(jsonable(suite_record(rows, info, time.perf_counter() - t0)), fh, indent=2, sort_keys=True)
-            fh.write("\n")
+        target = write_record(repo_root() / "results" / "bench.json",
+                              suite_record(rows, info, time.perf_counter() - t0))
         changed = update_readme(repo_root() / "README.md", repo_root() / "results")
         print(f"wrote {target}; README.md sections rewritten: {', '.join(changed) or 'none (unchanged)'}")
     return 0

@@ -497,8 +497,8 @@ class Explorer:
         return raw_data_dir(self.data_dir)
 
     def _load(self, state: ExplorerState) -> _Dataset:
-        from . import load_demonstrations  # the package's name (its module moved: data -> dataset_io)
         from .benchmark import LASA_CONFIG
+        from .dataset_io import load_demonstrations
         from .preprocess import PreprocessConfig, ensure_preprocessed
 
         key = self._dataset_key(state)

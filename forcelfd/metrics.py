@@ -310,30 +310,31 @@ def dtw_distance(reference: np.ndarray, generated: np.ndarray) -> float:
 
 
 # --------------------------------------------------------------------------------------------------- Fréchet
-#: Point-distance cells from which ``frechet_distance(..., backend="auto")`` uses the compiled recurrence (about
-#: 10 ns a cell against the NumPy path's 10 µs an anti-diagonal; importing numba and loading the kernel costs
-#: about 0.3 s once per process, so small problems, e.g. the simulated trials' 70 x 100, stay on NumPy).
+#: Point-distance cells from which ``frechet_distance(..., backend="auto")`` uses the compiled recurrence.  Measured
+#: (2-core machine): 1,000 x 60 cells take 0.22 ms compiled against 21 ms on the NumPy path (about 20 us per
+#: anti-diagonal); importing numba and loading a kernel costs about 0.5 s once per process, so the simulated
+#: trials' 70 x 100 (0.4 ms on NumPy) stay on NumPy and LASA's 1,000-sample references use the kernel.
 FRECHET_NUMBA_MIN_CELLS = 20_000
-_FRECHET_KERNEL: object = None  # None: not tried yet; False: numba unavailable
+_FRECHET_KERNEL: object = None  # None: not tried yet; False: numba unavailable (why: _FRECHET_ERROR)
+_FRECHET_ERROR = ""
 
 
 def _frechet_kernel(required: bool):
-    global _FRECHET_KERNEL
+    """The compiled recurrence, loaded on first use; None without numba (an error when ``required``)."""
+    global _FRECHET_KERNEL, _FRECHET_ERROR
     if _FRECHET_KERNEL is None:
         try:
             from ._frechet_numba import frechet_from_cost
         except Exception as exc:  # noqa: BLE001 - ImportError, or numba failing to load against this NumPy
-            _FRECHET_KERNEL = False
-            why = f"{type(exc).__name__}: {exc}"
-            if required:
-                raise ForceLfDError(f"frechet_distance: backend 'numba' needs numba ({why}); pip install -r "
-                                    "environment.txt, or use backend='numpy'") from None
+            _FRECHET_KERNEL, _FRECHET_ERROR = False, f"{type(exc).__name__}: {exc}"
         else:
             _FRECHET_KERNEL = frechet_from_cost
-    if _FRECHET_KERNEL is False and required:
-        raise ForceLfDError("frechet_distance: backend 'numba' needs numba; pip install -r environment.txt, or use "
-                            "backend='numpy'")
-    return _FRECHET_KERNEL or None
+    if _FRECHET_KERNEL is False:
+        if required:
+            raise ForceLfDError(f"frechet_distance: backend 'numba' needs numba ({_FRECHET_ERROR}); pip install -r "
+                                "environment.txt, or use backend='numpy'")
+        return None
+    return _FRECHET_KERNEL
 
 
 def frechet_distance(reference: np.ndarray, generated: np.ndarray, *, backend: str = "auto") -> float:

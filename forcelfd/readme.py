@@ -26,6 +26,7 @@ import pandas as pd
 
 from .atomic import atomic_write
 from .errors import ForceLfDError
+from .report import write_record
 
 __all__ = ["SECTIONS", "benchmark_section", "collect_records", "render", "stale_sections", "update_readme",
            "update_section", "without_timings"]
@@ -162,11 +163,20 @@ def section_records() -> list[str]:
     return list(dict.fromkeys(s for name in SECTIONS for s in _stems(name)))
 
 
-def _read(path: Path) -> dict:
+def read_record(path: str | os.PathLike[str]) -> dict:
+    """A JSON record; a ForceLfDError naming the file when it cannot be read."""
+    path = Path(path)
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise ForceLfDError(f"{path}: cannot read the record ({exc})") from None
+
+
+def full_run_record_path(folder: str | os.PathLike[str]) -> Path:
+    """A notebook's full-run record in its output folder: ``record_full.json``, else ``record.json`` (a notebook
+    without a reduced mode writes only that one).  The file may not exist."""
+    folder = Path(folder)
+    return folder / "record_full.json" if (folder / "record_full.json").is_file() else folder / "record.json"
 
 
 def render(name: str, results: str | os.PathLike[str]) -> str:
@@ -175,8 +185,8 @@ def render(name: str, results: str | os.PathLike[str]) -> str:
         raise ForceLfDError(f"unknown README section {name!r}; expected one of {', '.join(SECTIONS)}")
     stems, renderer = SECTIONS[name]
     if isinstance(stems, str):
-        return renderer(_read(Path(results) / f"{stems}.json")).strip()
-    return renderer({s: _read(Path(results) / f"{s}.json") for s in stems}).strip()
+        return renderer(read_record(Path(results) / f"{stems}.json")).strip()
+    return renderer({s: read_record(Path(results) / f"{s}.json") for s in stems}).strip()
 
 
 def collect_records(processed: str | os.PathLike[str], results: str | os.PathLike[str],
@@ -189,14 +199,10 @@ def collect_records(processed: str | os.PathLike[str], results: str | os.PathLik
     for stem in section_records():
         if notebooks is not None and stem not in notebooks:
             continue
-        folder = Path(processed) / stem
-        src = folder / "record_full.json" if (folder / "record_full.json").is_file() else folder / "record.json"
-        if src.is_file() and not _read(src).get("reduced", False):
-            dst = Path(results) / f"{stem}.json"
-            with atomic_write(dst, "w", encoding="utf-8") as fh:
-                json.dump(without_timings(_read(src)), fh, indent=2, sort_keys=True)
-                fh.write("\n")
-            out.append(dst)
+        src = full_run_record_path(Path(processed) / stem)
+        record = read_record(src) if src.is_file() else None
+        if record is not None and not record.get("reduced", False):
+            out.append(write_record(Path(results) / f"{stem}.json", without_timings(record)))
     return out
 
 

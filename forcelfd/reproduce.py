@@ -13,7 +13,6 @@ the committed one in ``results/`` (:func:`forcelfd.report.record_differences`).
 from __future__ import annotations
 
 import fnmatch
-import json
 import os
 import shutil
 import time
@@ -29,8 +28,8 @@ __all__ = ["EXPECTED_SECONDS", "check_records", "default_jobs", "notebook_paths"
 #: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15).  Only the order
 #: they give matters: with several jobs the longest start first.  Other notebooks count :data:`DEFAULT_SECONDS`.
 EXPECTED_SECONDS: dict[str, float] = {
-    "14_benchmark": 175.0, "13_lasa_benchmark": 113.0, "11_sensitivity_analysis": 61.0,
-    "12_method_comparison": 20.0,
+    "14_benchmark": 156.0, "13_lasa_benchmark": 102.0, "11_sensitivity_analysis": 58.0,
+    "12_method_comparison": 16.0,
 }
 DEFAULT_SECONDS = 10.0
 
@@ -187,7 +186,7 @@ def reproduce(
     elif not quick_mode():  # full runs: their records are committed in results/ and the README regenerated
         from .readme import collect_records, update_readme
 
-        collect_records(processed_dir(), repo_root() / "results", ran)
+        collect_records(processed, repo_root() / "results", ran)
         readme = update_readme(repo_root() / "README.md", repo_root() / "results")
     return {"notebooks": done, "summary": summary, "out": out_dir, "readme_sections": readme,
             "differences": differences, "checked": checked}
@@ -249,14 +248,13 @@ def check_records(processed: str | os.PathLike[str], results: str | os.PathLike[
     (dict, list)
         The differences by notebook (a notebook with none is absent) and the notebooks compared.
     """
-    from .readme import section_records, without_timings
+    from .readme import full_run_record_path, read_record, section_records, without_timings
     from .report import record_differences
 
     stems = [s for s in section_records() if s in notebooks]
     differences: dict[str, list[str]] = {}
     for stem in stems:
-        folder = Path(processed) / stem
-        src = folder / "record_full.json" if (folder / "record_full.json").is_file() else folder / "record.json"
+        src = full_run_record_path(Path(processed) / stem)
         committed = Path(results) / f"{stem}.json"
         if not src.is_file():
             differences[stem] = [f"{src}: the notebook wrote no record"]
@@ -264,11 +262,11 @@ def check_records(processed: str | os.PathLike[str], results: str | os.PathLike[
         if not committed.is_file():
             differences[stem] = [f"{committed}: no committed record to compare with"]
             continue
-        fresh = json.loads(src.read_text(encoding="utf-8"))
+        fresh = read_record(src)
         if fresh.get("reduced", False):
             differences[stem] = [f"{src}: a reduced run's record (the check needs the full run)"]
             continue
-        diff = record_differences(without_timings(fresh), json.loads(committed.read_text(encoding="utf-8")))
+        diff = record_differences(without_timings(fresh), read_record(committed))
         if diff:
             differences[stem] = diff
     return differences, stems
