@@ -123,19 +123,22 @@ def _main_in_process(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     command line without an interpreter start-up (0.6 s a case; :func:`test_cli_process_matches_in_process`
     checks on a sample that a real ``python -m forcelfd`` process gives the same)."""
     import contextlib
+    import gc
     import io
     import warnings
 
     out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
+    gc.collect()  # what earlier tests left for the garbage collector is not this run's (e.g. unclosed event loops)
     os.chdir(cwd)
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
                 warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")  # every warning, as a fresh process would print it, on stderr
+            warnings.simplefilter("always")  # every warning on stderr, ResourceWarnings included
             try:
                 status = main(args)
             except SystemExit as exc:  # argparse's --help / usage
                 status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            gc.collect()  # ... and what this run leaves (an unclosed file) is
     finally:
         os.chdir(here)
     text = "".join(warnings.formatwarning(w.message, w.category, w.filename, w.lineno) for w in caught)
@@ -162,6 +165,19 @@ def cli_case(tmp_path_factory, valid_dataset):
         return runs[case]
 
     return run
+
+
+def test_in_process_runs_do_not_report_earlier_garbage(tmp_path):
+    """An unclosed event loop that an earlier test left in a reference cycle is collected before the run, so its
+    ResourceWarning is not taken for one of the command line's (it made the corpus test flaky)."""
+    import asyncio
+
+    loop = asyncio.new_event_loop()
+    loop.cycle = [loop]  # garbage only the cycle collector frees, with a ResourceWarning
+    del loop
+    (tmp_path / "out").mkdir()
+    proc = _main_in_process(_case_args("config_filter_window_zero", tmp_path / "out", tmp_path), tmp_path / "out")
+    assert len(proc.stderr.splitlines()) == 1, proc.stderr
 
 
 #: Cases also run as a real ``python -m forcelfd`` process: the first of each kind, and a few more.
