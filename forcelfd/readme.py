@@ -26,7 +26,7 @@ import pandas as pd
 
 from .atomic import atomic_write
 from .errors import ForceLfDError
-from .report import write_record
+from .report import record_differences, write_record
 
 __all__ = ["SECTIONS", "benchmark_section", "collect_records", "render", "stale_sections", "update_readme",
            "update_section", "without_timings"]
@@ -193,7 +193,9 @@ def collect_records(processed: str | os.PathLike[str], results: str | os.PathLik
                     notebooks: list[str] | None = None) -> list[Path]:
     """Copy the full-run record of every section's notebook (``record_full.json``, else ``record.json`` when the
     notebook has no reduced mode) from ``processed/<notebook>/`` to ``results/<notebook>.json``, without its
-    timings (:func:`without_timings`)."""
+    timings (:func:`without_timings`).  A committed record equal to the fresh one within the records' tolerance
+    (:func:`forcelfd.report.record_differences`) is left as it is, so a rerun whose last bits differ (another
+    CPU's SIMD or BLAS kernels) leaves ``git status`` clean; returns the records written."""
     out = []
     Path(results).mkdir(parents=True, exist_ok=True)
     for stem in section_records():
@@ -201,8 +203,13 @@ def collect_records(processed: str | os.PathLike[str], results: str | os.PathLik
             continue
         src = full_run_record_path(Path(processed) / stem)
         record = read_record(src) if src.is_file() else None
-        if record is not None and not record.get("reduced", False):
-            out.append(write_record(Path(results) / f"{stem}.json", without_timings(record)))
+        if record is None or record.get("reduced", False):
+            continue
+        target = Path(results) / f"{stem}.json"
+        fresh = without_timings(record)
+        if target.is_file() and not record_differences(fresh, read_record(target)):
+            continue
+        out.append(write_record(target, fresh))
     return out
 
 

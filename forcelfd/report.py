@@ -14,7 +14,8 @@ import pandas as pd
 from .atomic import atomic_write
 from .jsonio import jsonable
 
-__all__ = ["markdown_table", "write_record", "read_records", "save_figure"]
+__all__ = ["RECORD_ATOL", "RECORD_RTOL", "markdown_table", "record_differences", "write_record", "read_records",
+           "save_figure"]
 
 
 def _cell(v: object, digits: int) -> str:
@@ -40,14 +41,25 @@ def write_record(path: str | os.PathLike[str], record: Mapping) -> Path:
     return path
 
 
-def record_differences(fresh: object, committed: object, *, rel: float = 1e-9, abs_tol: float = 1e-12,
+#: Relative and absolute tolerance of :func:`record_differences`.  Every number in a record is in mm, N, N m, s,
+#: %, a count, a parameter or a dimensionless ratio, and README.md shows at most four decimals of any of them, so
+#: two values within 1e-9 of each other (relative, or absolute in the quantity's own unit: 1e-9 mm, 1e-9 N, ...)
+#: are the same result.  The absolute part matters for values that are zero but for rounding: a difference of
+#: two equal means is ~1e-7 mm with last bits that depend on the CPU's SIMD and BLAS kernels (1.6e-12 apart on
+#: an AMD EPYC and an Intel Xeon), far below anything reported.
+RECORD_RTOL = 1e-9
+RECORD_ATOL = 1e-9
+
+
+def record_differences(fresh: object, committed: object, *, rel: float = RECORD_RTOL, abs_tol: float = RECORD_ATOL,
                        limit: int = 20) -> list[str]:
     """Where two records differ, one line each (``path: committed -> fresh``), at most ``limit`` lines (then one
     more saying how many were left out).
 
-    Numbers are equal within ``rel`` relative or ``abs_tol`` absolute difference (a committed 0 against a fresh
-    1e-17 is no difference; NaN equals NaN; booleans must be equal); strings, ``None`` and the keys of every
-    mapping must match exactly; lists must have the same length.
+    Numbers are equal within ``rel`` relative or ``abs_tol`` absolute difference, in the quantity's own unit
+    (:data:`RECORD_RTOL`, :data:`RECORD_ATOL`: a committed 0 against a fresh 1e-12 is no difference; NaN
+    equals NaN; booleans must be equal); strings, ``None`` and the keys of every mapping must match exactly;
+    lists must have the same length.
     """
     out: list[str] = []
     cap = 100_000  # differences counted at most (the message says "at least")

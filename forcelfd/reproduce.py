@@ -12,18 +12,21 @@ the committed one in ``results/`` (:func:`forcelfd.report.record_differences`).
 
 from __future__ import annotations
 
+import contextlib
 import fnmatch
 import os
 import shutil
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 from .errors import ForceLfDError
-from .paths import processed_dir, quick_mode, repo_root
+from .paths import figures_dir, processed_dir, quick_mode, repo_root
 
-__all__ = ["EXPECTED_SECONDS", "check_records", "default_jobs", "notebook_paths", "reproduce"]
+__all__ = ["EXPECTED_SECONDS", "check_records", "default_jobs", "notebook_paths", "numerics_environment",
+           "pinned_numerics",
+           "reproduce", "same_picture", "update_figures"]
 
 #: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15).  Only the order
 #: they give matters: with several jobs the longest start first.  Other notebooks count :data:`DEFAULT_SECONDS`.
@@ -153,19 +156,34 @@ def reproduce(
             shutil.rmtree(processed / nb.stem, ignore_errors=True)  # never compare an earlier check's record
         return params
 
-    tasks = {nb: (str(nb), str(out_dir / nb.name), params_for(nb), kernel_name) for nb in paths}
+    # outside --check, figures land in a staging folder first and replace the committed ones only where the
+    # picture changed (update_figures), so a rerun that differs in the last bits leaves figures/ untouched
+    staged = out_dir / "figures-staged"
+    if not check:
+        shutil.rmtree(staged, ignore_errors=True)
+
+    def task(nb: Path) -> tuple:
+        params = params_for(nb)
+        if not check and "figures_dir" in notebook_parameters(nb) and "figures_dir" not in params:
+            params["figures_dir"] = str(staged)
+        return (str(nb), str(out_dir / nb.name), params, kernel_name)
+
+    tasks = {nb: task(nb) for nb in paths}
     seconds: dict[Path, float] = {}
     bar = tqdm(total=len(paths), desc="notebooks", unit="nb", disable=not progress)
     try:
-        if jobs == 1 or len(paths) == 1:
-            for nb in paths:
-                bar.set_postfix_str(nb.name)
-                seconds[nb] = _execute(*tasks[nb])
-                bar.update()
-        else:
-            seconds.update(_execute_in_processes(tasks, jobs, bar))
+        with pinned_numerics():
+            if jobs == 1 or len(paths) == 1:
+                for nb in paths:
+                    bar.set_postfix_str(nb.name)
+                    seconds[nb] = _execute(*tasks[nb])
+                    bar.update()
+            else:
+                seconds.update(_execute_in_processes(tasks, jobs, bar))
     finally:
         bar.close()
+        if not check and staged.is_dir():  # also after a failure: the notebooks that ran keep their figures
+            update_figures(staged, figures_dir())
     done = [(nb.name, seconds[nb]) for nb in paths]
     ran = [nb.stem for nb in paths]
     summary = None
@@ -270,3 +288,80 @@ def check_records(processed: str | os.PathLike[str], results: str | os.PathLike[
         if diff:
             differences[stem] = diff
     return differences, stems
+
+
+def numerics_environment() -> dict[str, str]:
+    """Environment variables that make the notebooks' floating-point results the same on every x86-64 machine
+    with AVX2 and FMA (an Intel Xeon with AVX-512 and an AMD EPYC without it alike) and whatever its core count.
+
+    Measured on the 2-core Intel Xeon (AVX-512): NumPy's ``exp`` and ``log`` give other last bits through their
+    AVX-512 kernels than through the AVX2 ones, and OpenBLAS's ``dot`` other ones through its SkylakeX kernel
+    than through Haswell's; scikit-learn's k-means sums per OpenMP thread.  So:
+
+    - ``NPY_DISABLE_CPU_FEATURES``: NumPy's dispatch targets above ``X86_V3`` (AVX2 + FMA), as found on this CPU;
+    - ``OPENBLAS_CORETYPE=Haswell``: OpenBLAS's AVX2 kernels;
+    - ``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS``, ``MKL_NUM_THREADS`` = 1: no reduction split over threads
+      (the notebooks that parallelise do it over folds, in worker processes).
+
+    Numba's kernels are compiled without ``fastmath``, so LLVM neither reorders their sums nor fuses their
+    products: they need no pin.  On a CPU without AVX2 nothing is pinned but the threads (its results may then
+    differ in the last bits, within :data:`forcelfd.report.RECORD_RTOL`).  A variable the user has set is kept.
+    """
+    env = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    import numpy as np
+
+    simd = np.__config__.CONFIG.get("SIMD Extensions", {})
+    found = list(simd.get("found", []))
+    if "X86_V3" in found or "X86_V3" in simd.get("baseline", []):
+        above = [f for f in found if f != "X86_V3"]
+        if above:
+            env["NPY_DISABLE_CPU_FEATURES"] = " ".join(above)
+        env["OPENBLAS_CORETYPE"] = "Haswell"
+    return env
+
+
+@contextlib.contextmanager
+def pinned_numerics() -> Iterator[dict[str, str]]:
+    """:func:`numerics_environment` in ``os.environ`` while the block runs (the kernels and worker processes
+    started inside inherit it); the variables are restored afterwards.  Yields the variables it set."""
+    pins = {k: v for k, v in numerics_environment().items() if k not in os.environ}
+    os.environ.update(pins)
+    try:
+        yield pins
+    finally:
+        for key in pins:
+            os.environ.pop(key, None)
+
+
+def same_picture(a: str | os.PathLike[str], b: str | os.PathLike[str], tolerance: float = 2 / 255) -> bool:
+    """Whether two PNG files show the same picture: the same size and no channel of any pixel more than
+    ``tolerance`` apart (0-1 scale; 2/255 absorbs an antialiased edge moved by a last-bit difference)."""
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    try:
+        x, y = mpimg.imread(a), mpimg.imread(b)
+    except (OSError, ValueError, SyntaxError):
+        return False
+    return x.shape == y.shape and bool(np.all(np.abs(x.astype(float) - y.astype(float)) <= tolerance))
+
+
+def update_figures(staged: str | os.PathLike[str], target: str | os.PathLike[str]) -> list[Path]:
+    """Move the figures a run wrote into ``staged`` to ``target``, replacing a committed figure (its PNG and every
+    other format of the same name) only when its PNG shows another picture (:func:`same_picture`); ``staged``
+    is removed.  Returns the files written."""
+    from .atomic import atomic_write
+
+    staged, target = Path(staged), Path(target)
+    written = []
+    names = sorted({p.stem for p in staged.iterdir() if p.is_file()})
+    for name in names:
+        new_png, old_png = staged / f"{name}.png", target / f"{name}.png"
+        if new_png.is_file() and old_png.is_file() and same_picture(new_png, old_png):
+            continue
+        for src in sorted(staged.glob(f"{name}.*")):
+            with atomic_write(target / src.name, "wb") as fh:
+                fh.write(src.read_bytes())
+            written.append(target / src.name)
+    shutil.rmtree(staged, ignore_errors=True)
+    return written

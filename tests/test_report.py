@@ -51,3 +51,6 @@ def test_record_differences():
     assert len(cut) == 6 and cut[-1] == "... and 45 more"
     assert report.record_differences({"z": 1e-17}, {"z": 0.0}) == []  # absolute tolerance near zero
     assert report.record_differences({"z": 1e-6}, {"z": 0.0}) == ["/z: 0.0 -> 1e-06"]
+    # the difference seen between an AMD EPYC and an Intel Xeon on a value that is zero but for rounding [mm]
+    assert report.record_differences({"d": -1.070946564318831e-07}, {"d": -1.0709302983672823e-07}) == []
+    assert report.record_differences({"d": -1.0709e-07 + 2e-9}, {"d": -1.0709e-07}) != []

@@ -1,0 +1,95 @@
+"""Records and figures stable from run to run and machine to machine (``forcelfd reproduce``).
+
+A rerun whose numbers differ only in their last bits (another CPU's SIMD or BLAS kernels, another thread count)
+must leave ``results/``, ``figures/`` and README.md as they are; a real change must still be written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+
+from forcelfd import readme  # noqa: E402
+from forcelfd.reproduce import numerics_environment, pinned_numerics, same_picture, update_figures  # noqa: E402
+
+
+def _record(folder, stem, value):
+    (folder / stem).mkdir(parents=True, exist_ok=True)
+    (folder / stem / "record_full.json").write_text(json.dumps({"reduced": False, "x": value, "run_seconds": 3.0}))
+
+
+def test_collect_records_leaves_a_record_that_differs_only_in_the_last_bits(tmp_path):
+    stem = readme.section_records()[0]
+    processed, results = tmp_path / "processed", tmp_path / "results"
+    _record(processed, stem, -1.0709302983672823e-07)
+    assert [p.name for p in readme.collect_records(processed, results, [stem])] == [f"{stem}.json"]
+    written = (results / f"{stem}.json").read_bytes()
+    assert b"seconds" not in written
+    mtime = (results / f"{stem}.json").stat().st_mtime_ns
+    _record(processed, stem, -1.070946564318831e-07)  # what an AMD EPYC gave for the same result
+    assert readme.collect_records(processed, results, [stem]) == []
+    assert (results / f"{stem}.json").read_bytes() == written
+    assert (results / f"{stem}.json").stat().st_mtime_ns == mtime
+    _record(processed, stem, 2.5e-3)  # a result that changed is written
+    assert readme.collect_records(processed, results, [stem]) == [results / f"{stem}.json"]
+    assert json.loads((results / f"{stem}.json").read_text())["x"] == 2.5e-3
+
+
+def _save(folder, name, y, dpi=60):
+    from forcelfd.report import save_figure
+
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([0, 1, 2], y)
+    paths = save_figure(fig, name, folder, dpi=dpi)
+    plt.close(fig)
+    return paths
+
+
+def test_update_figures_replaces_a_figure_only_when_its_picture_changes(tmp_path):
+    committed, staged = tmp_path / "figures", tmp_path / "staged"
+    _save(committed, "same", [0, 1, 0])
+    _save(committed, "moved", [0, 1, 0])
+    before = {p.name: p.read_bytes() for p in committed.iterdir()}
+    _save(staged, "same", [0, 1 + 1e-13, 0])  # last bits: the SVG text may differ, the picture does not
+    _save(staged, "moved", [0, 2, 0])
+    _save(staged, "new", [1, 0, 1])
+    assert same_picture(staged / "same.png", committed / "same.png")
+    assert not same_picture(staged / "moved.png", committed / "moved.png")
+    written = update_figures(staged, committed)
+    assert sorted(p.name for p in written) == ["moved.png", "moved.svg", "new.png", "new.svg"]
+    assert (committed / "same.png").read_bytes() == before["same.png"]
+    assert (committed / "same.svg").read_bytes() == before["same.svg"]
+    assert (committed / "moved.png").read_bytes() != before["moved.png"]
+    assert not staged.exists()
+
+
+def test_same_picture_is_false_for_another_size_or_an_unreadable_file(tmp_path):
+    a = _save(tmp_path / "a", "f", [0, 1, 0])[0]
+    b = _save(tmp_path / "b", "f", [0, 1, 0], dpi=80)[0]
+    (tmp_path / "bad.png").write_bytes(b"not a png")
+    assert not same_picture(a, b)
+    assert not same_picture(a, tmp_path / "bad.png")
+
+
+def test_pinned_numerics_sets_the_pins_for_child_processes_and_restores_the_environment(monkeypatch):
+    for key in numerics_environment():
+        monkeypatch.delenv(key, raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")  # the user's own setting is kept
+    before = dict(os.environ)
+    with pinned_numerics() as pins:
+        assert "MKL_NUM_THREADS" not in pins and os.environ["MKL_NUM_THREADS"] == "3"
+        assert pins["OMP_NUM_THREADS"] == "1" and pins["OPENBLAS_NUM_THREADS"] == "1"
+        code = ("import numpy as np, os; s = np.__config__.CONFIG['SIMD Extensions']; "
+                "print(os.environ.get('OMP_NUM_THREADS'), 'X86_V4' in s.get('found', []))")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out[0] == "1"
+    assert out[1] == "False"  # a child's NumPy dispatches no kernel above AVX2 (X86_V3)
+    assert dict(os.environ) == before
