@@ -1,14 +1,14 @@
 """Repository-wide pytest set-up (tests and notebooks).
 
 Notebooks with a full and a reduced analysis (sensitivity sweeps, benchmarks over many folds) run the reduced
-one under the test suite: ``forcelfd.paths.quick_mode()`` reads ``FORCELFD_QUICK``, which is set here before
+one under the test suite: ``forcelfd.core.paths.quick_mode()`` reads ``FORCELFD_QUICK``, which is set here before
 nbval starts any kernel (kernels inherit the environment).  ``forcelfd reproduce`` and JupyterLab leave it
 unset and run the full analysis.  An explicit ``FORCELFD_QUICK=0`` in the environment is respected.
 
 Parallel runs (the README's test command: ``pytest --nbval-lax -n auto --dist loadgroup tests notebooks``):
 
 * each pytest-xdist worker writes the quick-mode default outputs into its own folder,
-  ``_build/quick/<worker>/{processed,figures}`` (``FORCELFD_QUICK_OUT``, :data:`forcelfd.paths.QUICK_OUT_ENV`,
+  ``_build/quick/<worker>/{processed,figures}`` (``FORCELFD_QUICK_OUT``, :data:`forcelfd.core.paths.QUICK_OUT_ENV`,
   inherited by the notebook kernels it starts), so that no two workers write or read the same file; a serial
   run keeps ``data/processed/quick`` and ``_build/quick/figures``.  Temporary folders (``tmp_path``) are per
   worker already;

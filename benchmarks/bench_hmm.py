@@ -1,15 +1,15 @@
-"""Benchmark forcelfd.hmm.viterbi against hmmlearn's CategoricalHMM.decode on paper-like models.
+"""Benchmark forcelfd.method.hmm.viterbi against hmmlearn's CategoricalHMM.decode on paper-like models.
 
 Run:  python benchmarks/bench_hmm.py [--large-states 1000000] [--steps 1000] [--skip-large]
 
 A paper-like model: hidden states are codebook entries visited along a trajectory; each state is seen in a
 few demonstrations at about the same normalised time, so it emits only the few time symbols it was seen
 with, and transitions go from a state to the next few along the trajectory (banded; the state indices are
-shuffled as a lexicographically sorted codebook would be).  The model is estimated with forcelfd.hmm.estimate
+shuffled as a lexicographically sorted codebook would be).  The model is estimated with forcelfd.method.hmm.estimate
 with the paper's uniform pseudo-transition count 1/m and no pseudo-emissions; the decoded sequence is the
 "digital" observation sequence of §3.5 (normalised time subdivided uniformly into ``steps`` points).
 
-The model generator is shared with the suite in :mod:`forcelfd.bench` (``forcelfd bench --only hmm`` runs its
+The model generator is shared with the suite in :mod:`forcelfd.tooling.bench` (``forcelfd bench --only hmm`` runs its
 cases ``hmm-hmmlearn`` and ``hmm-large`` with the same data); this script adds the comparison with
 pseudo-emissions (every state emits every symbol) and the ``--worst-case`` large model.
 """
@@ -24,8 +24,8 @@ import warnings
 
 import numpy as np
 
-from forcelfd.bench import digital_observations, paper_like_demos
-from forcelfd.hmm import estimate, log_likelihood_of_path, viterbi
+from forcelfd.method.hmm import estimate, log_likelihood_of_path, viterbi
+from forcelfd.tooling.bench import digital_observations, paper_like_demos
 
 
 def timed(fn, *args):

@@ -7,7 +7,7 @@ The grid is tolerance × number of time groups (2 × 2 points).  At every point 
 (05_motion_only, §3.1) fits and evaluates the motion-only model with two velocity resolutions (3.1a, 3.1b)
 in two decoding variants ("paper", "forcelfd") on the paper's held-out trial, draws its figures and writes
 its record; the in-process path evaluates the same four configurations per point with
-``forcelfd.grids.grid`` (no kernel, no figures).  The leave-one-out row shows what one configuration costs
+``forcelfd.evaluation.grids.grid`` (no kernel, no figures).  The leave-one-out row shows what one configuration costs
 with the 30-fold protocol of the sensitivity analysis (notebook 11).  The Dask rows run the same in-process grid
 through joblib's dask backend on a local cluster of ``--jobs`` worker processes (cluster start-up excluded; it
 is printed separately), when dask and distributed are installed.
@@ -21,10 +21,10 @@ import time
 from pathlib import Path
 
 from forcelfd import load_demonstrations
-from forcelfd.experiments import EXPERIMENTS, VARIANTS
-from forcelfd.grids import grid
-from forcelfd.paths import repo_root
-from forcelfd.sweep import notebook_sweep
+from forcelfd.core.paths import repo_root
+from forcelfd.evaluation.experiments import EXPERIMENTS, VARIANTS
+from forcelfd.evaluation.grids import grid
+from forcelfd.tooling.sweep import notebook_sweep
 
 GRID = {"tolerance": [0.005, 0.01], "n_time_groups": [None, 20]}
 

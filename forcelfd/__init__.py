@@ -4,6 +4,12 @@ A reproduction of Manrique-Cordoba et al., *Trajectory Learning Using HMM: Towar
 Implementation*, Sensors 2025, 25(11), 3487: filter and crop demonstrations, normalise each magnitude with a
 weight, simplify with N-dimensional Douglas–Peucker, quantise key points into a codebook, train a discrete
 HMM (states = codebook entries, observations = discretised normalised time), decode with Viterbi.
+
+The package is one subpackage per layer, bottom to top (``tests/test_layers.py`` holds the order with
+import-linter): ``core`` -> ``data`` -> ``metrics`` -> ``method`` -> ``learners`` -> ``evaluation`` ->
+``analysis``, ``plots`` -> ``explorer`` -> ``tooling`` -> ``cli``.  The names a user starts from are here; they
+and the subpackages load on first use (PEP 562), so ``import forcelfd`` and every command-line call load only
+what they need.
 """
 
 from __future__ import annotations
@@ -11,65 +17,92 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from .core.version import __version__
 
-#: The public names and the module each lives in.  They are imported on first use (PEP 562), so that
-#: ``import forcelfd`` and every command-line call load only what they need.
+#: The public names and the module each lives in.
 _EXPORTS: dict[str, str] = {
-    "MAGNITUDES": "data",
-    "Codebook": "codebook",
-    "Demonstration": "data",
-    "ForceLfD": "pipeline",
-    "ForceLfDError": "errors",
-    "MagnitudeScaler": "scaling",
-    "PipelineConfig": "pipeline",
-    "douglas_peucker": "simplify",
-    "lasa_shapes": "lasa",
-    "load_demonstrations": "dataset_io",
-    "load_lasa": "lasa",
-    "visvalingam_whyatt": "simplify",
+    "MAGNITUDES": "data.types",
+    "Codebook": "method.codebook",
+    "Demonstration": "data.types",
+    "ForceLfD": "method.pipeline",
+    "ForceLfDError": "core.errors",
+    "MagnitudeScaler": "method.scaling",
+    "PipelineConfig": "method.pipeline",
+    "PreprocessConfig": "method.preprocessing",
+    "TrajectoryLearner": "method.learner",
+    "cross_validate": "evaluation.engine",
+    "dense_trajectory": "method.trajectory",
+    "douglas_peucker": "method.simplify",
+    "lasa_shapes": "data.lasa",
+    "load_demonstrations": "data.folder",
+    "load_lasa": "data.lasa",
+    "preprocess": "method.preprocessing",
+    "simulate_dataset": "data.simulate",
+    "visvalingam_whyatt": "method.simplify",
 }
+#: The subpackages, bottom layer first.
+SUBPACKAGES = ("core", "data", "metrics", "method", "learners", "evaluation", "analysis", "plots", "explorer",
+               "tooling", "cli")
 __all__ = [
-    "MAGNITUDES",
     "Codebook",
     "Demonstration",
     "ForceLfD",
     "ForceLfDError",
+    "MAGNITUDES",
     "MagnitudeScaler",
     "PipelineConfig",
     "PreprocessConfig",
+    "TrajectoryLearner",
     "__version__",
+    "analysis",
+    "cli",
+    "core",
+    "cross_validate",
+    "data",
+    "dense_trajectory",
     "douglas_peucker",
+    "evaluation",
+    "explorer",
     "lasa_shapes",
+    "learners",
     "load_demonstrations",
     "load_lasa",
+    "method",
+    "metrics",
+    "plots",
     "preprocess",
+    "simulate_dataset",
+    "tooling",
     "visvalingam_whyatt",
 ]
 
-# Imported now, not on first use: importing the submodule ``forcelfd.preprocess`` would otherwise bind the
-# package attribute ``preprocess`` to the module, hiding the function of the same name.
-from .preprocess import PreprocessConfig, preprocess  # noqa: E402
-
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
-    from .codebook import Codebook
-    from .data import MAGNITUDES, Demonstration
-    from .dataset_io import load_demonstrations
-    from .errors import ForceLfDError
-    from .lasa import lasa_shapes, load_lasa
-    from .pipeline import ForceLfD, PipelineConfig
-    from .scaling import MagnitudeScaler
-    from .simplify import douglas_peucker, visvalingam_whyatt
+    from . import analysis, cli, core, data, evaluation, explorer, learners, method, metrics, plots, tooling
+    from .core.errors import ForceLfDError
+    from .data.folder import load_demonstrations
+    from .data.lasa import lasa_shapes, load_lasa
+    from .data.simulate import simulate_dataset
+    from .data.types import MAGNITUDES, Demonstration
+    from .evaluation.engine import cross_validate
+    from .method.codebook import Codebook
+    from .method.learner import TrajectoryLearner
+    from .method.pipeline import ForceLfD, PipelineConfig
+    from .method.preprocessing import PreprocessConfig, preprocess
+    from .method.scaling import MagnitudeScaler
+    from .method.simplify import douglas_peucker, visvalingam_whyatt
+    from .method.trajectory import dense_trajectory
 
 
 def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
+    if name in SUBPACKAGES:
+        value = importlib.import_module(f".{name}", __name__)
+    elif name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    else:
         raise AttributeError(f"module 'forcelfd' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
     globals()[name] = value  # later look-ups skip this function
     return value
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(set(globals()) | set(_EXPORTS) | set(SUBPACKAGES))

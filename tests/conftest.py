@@ -57,6 +57,6 @@ def raw_demos():
 
 @pytest.fixture(scope="session")
 def processed_demos(raw_demos):
-    from forcelfd.preprocess import preprocess
+    from forcelfd.method.preprocessing import preprocess
 
     return [preprocess(d) for d in raw_demos]

@@ -1,4 +1,4 @@
-"""forcelfd.analysis_data, analysis_model and analysis_claims: the small analyses behind notebooks 01-05."""
+"""forcelfd.analysis.data, analysis_model and analysis_claims: the small analyses behind notebooks 01-05."""
 
 from __future__ import annotations
 
@@ -7,11 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from forcelfd import ForceLfDError, PipelineConfig, analysis_claims, analysis_data, analysis_model
-from forcelfd.data import RigidTransform
-from forcelfd.experiments import run_experiment
-from forcelfd.simplify import douglas_peucker
-from forcelfd.simulate import SimulationConfig, simulate_dataset
+from forcelfd import ForceLfDError, PipelineConfig
+from forcelfd.analysis import data as analysis_data
+from forcelfd.analysis import model as analysis_model
+from forcelfd.data.simulate import SimulationConfig, simulate_dataset
+from forcelfd.data.types import RigidTransform
+from forcelfd.evaluation import claims as analysis_claims
+from forcelfd.evaluation.experiments import run_experiment
+from forcelfd.method.simplify import douglas_peucker
 
 
 @pytest.fixture(scope="module")
@@ -87,7 +90,7 @@ def test_platform_schematic_geometry():
 
 def test_path_direction_and_sensor_report(small_sim):
     demos, md = small_sim
-    from forcelfd.preprocess import preprocess
+    from forcelfd.method.preprocessing import preprocess
 
     pre = [preprocess(d) for d in demos]
     d = analysis_data.path_direction(pre)
@@ -154,7 +157,7 @@ def test_path_jumps():
 
 def test_path_deviation(small_sim):
     demos, md = small_sim
-    from forcelfd.preprocess import preprocess
+    from forcelfd.method.preprocessing import preprocess
 
     sch = analysis_data.platform_schematic(md.extra["simulation"]["config"])
     dev = analysis_data.path_deviation([preprocess(d) for d in demos], sch)
@@ -170,7 +173,7 @@ def test_filter_effect():
     n = 200
     clean = np.column_stack([np.sin(np.linspace(0, 6, n)), np.linspace(0, 1, n)])
     raw = clean + rng.normal(0, 0.1, clean.shape)
-    from forcelfd.preprocess import moving_average
+    from forcelfd.method.preprocessing import moving_average
 
     eff = analysis_data.filter_effect(raw, moving_average(raw, 7), ["fx", "fy"])
     assert (eff["roughness_ratio"] < 0.5).all()

@@ -1,4 +1,4 @@
-"""Tests of forcelfd.analysis_data, analysis_model and analysis_claims (the analyses behind notebooks 06-10)."""
+"""Tests of forcelfd.analysis.data, analysis_model and analysis_claims (the analyses behind notebooks 06-10)."""
 
 from __future__ import annotations
 
@@ -7,18 +7,18 @@ import pandas as pd
 import pytest
 
 from forcelfd import Demonstration
-from forcelfd.analysis_claims import PAPER_CLAIMS, check_claims, order_agreement, paper_reductions
-from forcelfd.analysis_data import axis_spread, fraction_in_window, peak_times, position_extent_mm
-from forcelfd.analysis_model import (
+from forcelfd.analysis.data import axis_spread, fraction_in_window, peak_times, position_extent_mm
+from forcelfd.analysis.model import (
     keypoint_rate,
     position_quantisation,
     press_keypoint_density,
     state_sources,
     window_rmse,
 )
-from forcelfd.errors import ForceLfDError
-from forcelfd.experiments import EXPERIMENTS
-from forcelfd.pipeline import KeyPoints
+from forcelfd.core.errors import ForceLfDError
+from forcelfd.evaluation.claims import PAPER_CLAIMS, check_claims, order_agreement, paper_reductions
+from forcelfd.evaluation.experiments import EXPERIMENTS
+from forcelfd.method.pipeline import KeyPoints
 
 COLS = ("x", "y", "z", "fx", "fy", "fz")
 
@@ -125,7 +125,7 @@ def test_window_rmse_selects_points():
 
 def test_position_extent_and_reduction():
     assert position_extent_mm(_demo()) == pytest.approx(100.0)
-    from forcelfd.analysis_claims import reduction_from_pct
+    from forcelfd.evaluation.claims import reduction_from_pct
 
     assert reduction_from_pct(0.44, 0.34) == pytest.approx(22.727, abs=1e-3)  # the paper's 3.1b vs 3.1a
     assert reduction_from_pct(0.44, 0.5) < 0

@@ -24,7 +24,7 @@ def test_api_errors_are_forcelfd_errors(make, match):
 
 def test_generate_bounds_and_non_regular_paths(tmp_path):
     from forcelfd import load_demonstrations
-    from forcelfd.paths import raw_data_dir
+    from forcelfd.core.paths import raw_data_dir
 
     model = ForceLfD().fit(load_demonstrations(raw_data_dir())[:4])
     for bad in (2**63, 1, 1.5, True):
@@ -40,7 +40,7 @@ def test_generate_bounds_and_non_regular_paths(tmp_path):
 
 
 def test_a_folder_named_metadata_json_is_named_as_a_folder(tmp_path):
-    from forcelfd.dataset_io import load_metadata
+    from forcelfd.data.folder import load_metadata
 
     (tmp_path / "metadata.json").mkdir()
     with pytest.raises(ForceLfDError, match="metadata.json must be a JSON file, but this is a folder"):

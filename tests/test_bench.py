@@ -18,10 +18,10 @@ import sys
 import pandas as pd
 import pytest
 
-import forcelfd.simplify as S
-from forcelfd import bench
-from forcelfd.cli import main
-from forcelfd.errors import ForceLfDError
+import forcelfd.method.simplify as S
+from forcelfd.cli.commands import main
+from forcelfd.core.errors import ForceLfDError
+from forcelfd.tooling import bench
 
 COLUMNS = {"case", "description", "ours_s", "ours_cpu_s", "reference", "reference_s", "reference_cpu_s", "ratio",
            "agree", "memory_mib", "target", "met", "note", "sizes"}
@@ -120,8 +120,8 @@ def test_quick_explorer_update(quick_run):
     _, _, df = quick_run
     row = df[df["case"] == "explorer-update"].iloc[0]
     assert row["target"] == "< 300 ms per update"
-    if importlib.util.find_spec("forcelfd.explore") is None:
-        assert row["reference"] == "forcelfd.explore (not present)"
+    if importlib.util.find_spec("forcelfd.explorer.explore") is None:
+        assert row["reference"] == "forcelfd.explorer.explore (not present)"
     else:
         assert row["reference"] == "target 300 ms" and math.isfinite(row["ours_s"]) and "median" in row["note"]
 

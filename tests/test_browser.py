@@ -22,6 +22,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.error
 import urllib.request
@@ -215,7 +216,11 @@ def chrome(browser_tools, tmp_path):
 # ------------------------------------------------------------------------------------------------ the page
 _PANEL = """
 const app = window.jupyterapp;
-const panel = app && app.shell.currentWidget;
+if (!app) { return null; }
+// the focused widget, else the notebook in the main area: headless Chromium may give the page no focus, and
+// then JupyterLab's shell.currentWidget stays null although the notebook is open
+let panel = app.shell.currentWidget;
+if (!panel || !panel.sessionContext) { panel = [...app.shell.widgets('main')].find(w => w.sessionContext); }
 if (!panel || !panel.content || !panel.sessionContext) { return null; }
 """
 
@@ -242,7 +247,12 @@ def _wait(driver, predicate, timeout_s: float, what: str):
         if last:
             return last
         time.sleep(0.25)
-    pytest.fail(f"timed out after {timeout_s:g} s waiting for {what} (last: {last!r})")
+    shot = Path(tempfile.gettempdir()) / f"forcelfd-browser-timeout-{os.getpid()}.png"
+    try:  # what the page showed, for the person reading the failure
+        driver.save_screenshot(str(shot))
+    except Exception:  # the browser may be gone
+        shot = None
+    pytest.fail(f"timed out after {timeout_s:g} s waiting for {what} (last: {last!r}; screenshot: {shot})")
 
 
 def _text(driver, css: str) -> str:
@@ -270,7 +280,8 @@ def test_explorer_in_jupyterlab_with_chromium(browser_tools, jupyter, chrome):  
     driver.get(f"{url}/lab/tree/{NOTEBOOK.name}?token={token}")
     _wait(driver, lambda: (driver.execute_script(_STATE) or {}).get("kernel") == "idle", SERVER_TIMEOUT_S,
           f"the notebook to open with an idle kernel (server log:\n{_tail(log)})")
-    driver.execute_script(_PANEL + "app.commands.execute('notebook:run-all-cells'); return true;")
+    driver.execute_script(_PANEL + "app.shell.activateById(panel.id); "
+                          "app.commands.execute('notebook:run-all-cells'); return true;")
 
     def done():
         s = driver.execute_script(_STATE) or {}

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from conftest import RAW, synthetic_csv, write_folder
-from forcelfd.cli import main
+from forcelfd.cli.commands import main
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -27,7 +27,7 @@ def assert_usage_error(res: subprocess.CompletedProcess, *fragments: str) -> Non
 
 
 def test_help_for_every_subcommand():
-    from forcelfd.cli import build_parser
+    from forcelfd.cli.commands import build_parser
 
     subs = next(a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction").choices
     assert {"simulate", "train", "generate", "evaluate", "experiments", "sweep", "reproduce", "bench"} <= set(subs)
@@ -56,7 +56,7 @@ def test_train_generate_evaluate(tmp_path):
 
 def test_train_variant_defaults_to_the_best_evaluated_one(tmp_path, capsys):
     from forcelfd import ForceLfD
-    from forcelfd.compare import HMM_VARIANT
+    from forcelfd.evaluation.compare import HMM_VARIANT
 
     def trained(*extra):
         out = tmp_path / f"m{len(list(tmp_path.glob('*.npz')))}.npz"

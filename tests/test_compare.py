@@ -7,8 +7,7 @@ import pandas as pd
 import pytest
 
 from forcelfd import ForceLfD, ForceLfDError, PipelineConfig
-from forcelfd.baselines import GMRTrajectory, MeanTrajectory, ProMPTrajectory
-from forcelfd.compare import (
+from forcelfd.evaluation.compare import (
     ABLATION_STEPS,
     HMM_VARIANT,
     METHODS,
@@ -21,7 +20,8 @@ from forcelfd.compare import (
     run_fold,
     summarise,
 )
-from forcelfd.experiments import select_test_trial
+from forcelfd.evaluation.experiments import select_test_trial
+from forcelfd.learners.baselines import GMRTrajectory, MeanTrajectory, ProMPTrajectory
 
 #: A small, quick configuration (6-D motion) for the tests.
 MOTION = PipelineConfig(magnitudes=("position", "velocity"), resolution={"position": 100, "velocity": 10},
@@ -150,7 +150,7 @@ def test_ablation(small):
 
 
 def test_ablation_reuses_the_compared_hmm_methods(small, monkeypatch):
-    import forcelfd.compare as compare
+    import forcelfd.evaluation.compare as compare
 
     folds = [2, 7]
     both = compare_methods(small, ("hmm-paper", "hmm"), "loo", MOTION, folds=folds)

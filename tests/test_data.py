@@ -7,8 +7,8 @@ import pytest
 
 from conftest import HEADER, synthetic_csv, write_folder
 from forcelfd import Demonstration, ForceLfDError, load_demonstrations
-from forcelfd.data import DatasetMetadata, RigidTransform
-from forcelfd.dataset_io import read_trial_csv, write_dataset
+from forcelfd.data.folder import read_trial_csv, write_dataset
+from forcelfd.data.types import DatasetMetadata, RigidTransform
 
 
 def test_loads_valid_folder(tmp_path):

@@ -7,11 +7,11 @@ import pytest
 from sklearn.base import clone
 
 from forcelfd import Demonstration, ForceLfDError, load_lasa
-from forcelfd.baselines import MeanTrajectory
-from forcelfd.dba import DBATrajectory, dba_barycentre, dtw_path
-from forcelfd.evaluation import query_for
-from forcelfd.metrics import position_rmse
-from forcelfd.preprocess import preprocess
+from forcelfd.evaluation.engine import query_for
+from forcelfd.learners.baselines import MeanTrajectory
+from forcelfd.learners.dba import DBATrajectory, dba_barycentre, dtw_path
+from forcelfd.method.preprocessing import preprocess
+from forcelfd.metrics.scores import position_rmse
 
 
 # ------------------------------------------------------------------ an independent slow DBA (pure Python)

@@ -8,10 +8,9 @@ import pytest
 from sklearn.base import clone
 
 from forcelfd import ForceLfDError, PreprocessConfig, load_demonstrations, preprocess
-from forcelfd import learners as L
-from forcelfd.baselines import MeanTrajectory
-from forcelfd.cli import main
-from forcelfd.evaluation import (
+from forcelfd.cli.commands import main
+from forcelfd.core.paths import raw_data_dir
+from forcelfd.evaluation.engine import (
     GIVEN,
     Fold,
     cross_validate,
@@ -20,8 +19,9 @@ from forcelfd.evaluation import (
     make_folds,
     paper_test_trial,
 )
-from forcelfd.paths import raw_data_dir
-from forcelfd.pipeline import ForceLfD, PipelineConfig
+from forcelfd.learners import registry as L
+from forcelfd.learners.baselines import MeanTrajectory
+from forcelfd.method.pipeline import ForceLfD, PipelineConfig
 
 MOTION = PipelineConfig(magnitudes=("position", "velocity"), tolerance=0.01)
 
@@ -199,7 +199,7 @@ def test_benchmark_command(tmp_path, capsys):
 
 
 def test_a_method_failing_on_every_fold_is_an_error():
-    from forcelfd.evaluation import check_every_method_ran, failed_mask
+    from forcelfd.evaluation.engine import check_every_method_ran, failed_mask
 
     df = pd.DataFrame({"method": ["a", "a", "b", "b"], "error": ["", "fit: x", "fit: no", "generate: no"]})
     assert failed_mask(df).tolist() == [False, True, True, True]

@@ -1,4 +1,4 @@
-"""forcelfd.explore: the explorer's state, updates through the evaluation engine, its datasets and its UI."""
+"""forcelfd.explorer.explore: the explorer's state, updates through the evaluation engine, its datasets and its UI."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import pytest
 
 from conftest import RAW, REPO
 from forcelfd import ForceLfD, ForceLfDError
-from forcelfd.evaluation import paper_test_trial, reference_config
-from forcelfd.explore import (
+from forcelfd.evaluation.engine import paper_test_trial, reference_config
+from forcelfd.explorer.explore import (
     DATASETS,
     Explorer,
     ExplorerState,

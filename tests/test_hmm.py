@@ -1,4 +1,4 @@
-"""Tests for forcelfd.hmm: supervised estimation by counting and Viterbi decoding."""
+"""Tests for forcelfd.method.hmm: supervised estimation by counting and Viterbi decoding."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import scipy.sparse as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from forcelfd.errors import ForceLfDError
-from forcelfd.hmm import (
+from forcelfd.core.errors import ForceLfDError
+from forcelfd.method.hmm import (
     SPARSE_THRESHOLD,
     PseudoCountMatrix,
     estimate,

@@ -1,4 +1,4 @@
-"""The learners' parameter protocol (``forcelfd.learner.TrajectoryLearner``) against scikit-learn's own.
+"""The learners' parameter protocol (``forcelfd.method.learner.TrajectoryLearner``) against scikit-learn's own.
 
 TrajectoryLearner implements ``get_params`` / ``set_params`` / ``__repr__`` itself, so that importing forcelfd
 does not import scikit-learn.  Here every registered learner goes through scikit-learn's estimator checks that
@@ -17,10 +17,10 @@ import pytest
 from sklearn.base import BaseEstimator, clone
 from sklearn.utils import estimator_checks
 
-from forcelfd import learners
-from forcelfd.errors import ForceLfDError
-from forcelfd.learner import TrajectoryLearner
-from forcelfd.pipeline import ForceLfD
+from forcelfd.core.errors import ForceLfDError
+from forcelfd.learners import registry as learners
+from forcelfd.method.learner import TrajectoryLearner
+from forcelfd.method.pipeline import ForceLfD
 
 NAMES = list(learners.names())
 CHECKS = ["check_get_params_invariance", "check_set_params", "check_no_attributes_set_in_init"]
@@ -128,7 +128,7 @@ def test_star_args_refused():
 
 def test_import_forcelfd_does_not_import_sklearn():
     """The reason the protocol is ours: the command line and ``import forcelfd`` stay light."""
-    code = ("import sys, forcelfd, forcelfd.cli, forcelfd.pipeline\n"
+    code = ("import sys, forcelfd, forcelfd.cli, forcelfd.method.pipeline\n"
             "forcelfd.cli.build_parser()\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('sklearn', 'matplotlib')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
@@ -139,10 +139,15 @@ def test_every_public_name_resolves_to_the_object_not_a_module():
     import types
 
     import forcelfd
-    import forcelfd.preprocess  # noqa: F401 - a submodule named like a public function
+    import forcelfd.method.preprocessing  # noqa: F401 - the module of the public function preprocess
 
     for name in forcelfd.__all__:
-        assert not isinstance(getattr(forcelfd, name), types.ModuleType), name
-    assert callable(forcelfd.preprocess) and callable(forcelfd.load_lasa)
+        value = getattr(forcelfd, name)
+        assert isinstance(value, types.ModuleType) == (name in forcelfd.SUBPACKAGES), name
+    assert callable(forcelfd.preprocess) and callable(forcelfd.load_lasa) and callable(forcelfd.learners.make)
+    for pkg in forcelfd.SUBPACKAGES:  # every subpackage's public names resolve to objects too
+        sub = getattr(forcelfd, pkg)
+        for name in sub.__all__:
+            assert getattr(sub, name) is not None, f"forcelfd.{pkg}.{name}"
     with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
         forcelfd.nonexistent  # noqa: B018

@@ -12,10 +12,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from forcelfd import metrics
-from forcelfd.data import Demonstration
-from forcelfd.errors import ForceLfDError
-from forcelfd.metrics import (
+from forcelfd.core.errors import ForceLfDError
+from forcelfd.data.types import Demonstration
+from forcelfd.metrics import scores as metrics
+from forcelfd.metrics.scores import (
     METRIC_DIRECTIONS,
     METRICS,
     dtw_aligned_rmse,

@@ -19,8 +19,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import synthetic_csv, write_folder
-from forcelfd import ForceLfD, ForceLfDError, load_demonstrations, model_io
-from forcelfd.cli import main
+from forcelfd import ForceLfD, ForceLfDError, load_demonstrations
+from forcelfd.cli.commands import main
+from forcelfd.method import model_io
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ import pytest
 
 from conftest import REPO
 from forcelfd import ForceLfDError
-from forcelfd.reproduce import notebook_paths, reproduce
+from forcelfd.tooling.reproduce import notebook_paths, reproduce
 
 NOTEBOOKS = sorted((REPO / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 REQUIRED_PARAMETERS = ("data_dir", "out_dir", "figures_dir", "seed")
@@ -94,8 +94,8 @@ def test_papermill_parameters_change_the_recorded_result(tmp_path):
 
 
 def test_cli_reproduce_exits_non_zero_naming_notebook_and_cell(tmp_path, monkeypatch, capsys):
-    import forcelfd.reproduce as rp
-    from forcelfd.cli import main
+    import forcelfd.tooling.reproduce as rp
+    from forcelfd.cli.commands import main
 
     (tmp_path / "notebooks").mkdir()
     _write_nb(tmp_path / "notebooks" / "01_bad.ipynb", ["value = 1", "assert value == 2, 'the claim'"])
@@ -171,7 +171,7 @@ def test_reproduce_check_compares_with_results_and_writes_nothing_of_the_reposit
 
 
 def test_check_records_names_what_differs(tmp_path):
-    from forcelfd.reproduce import check_records
+    from forcelfd.tooling.reproduce import check_records
 
     committed = json.loads((REPO / "results" / "12_method_comparison.json").read_text(encoding="utf-8"))
     results = tmp_path / "results"

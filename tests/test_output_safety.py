@@ -26,9 +26,9 @@ import pytest
 
 from conftest import RAW, REPO, synthetic_csv, write_folder
 from forcelfd import ForceLfDError
-from forcelfd.atomic import atomic_write
-from forcelfd.cli import main
-from forcelfd.outputs import check_output
+from forcelfd.cli.commands import main
+from forcelfd.core.atomic import atomic_write
+from forcelfd.core.outputs import check_output
 
 PREFIX = "forcelfd: error: "
 
@@ -57,7 +57,7 @@ def _refused(capsys, argv: list[str], *names: str) -> str:
 # ------------------------------------------------------------------------------------- outputs vs inputs
 def test_every_writing_subcommand_declares_its_output():
     """A subcommand with --out must declare what it writes, so that the one check covers it."""
-    from forcelfd.cli import build_parser
+    from forcelfd.cli.commands import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
@@ -87,7 +87,7 @@ def test_output_into_the_dataset_folder_is_refused(case, data, capsys):
 @pytest.fixture()
 def commands_must_not_run(monkeypatch):
     """Replace the subcommands by stubs, so that a regression of the check cannot write into the repository."""
-    import forcelfd.cli as cli
+    import forcelfd.cli.commands as cli
 
     def ran(args):
         raise AssertionError(f"the command ran with --out {args.out}")
@@ -261,12 +261,12 @@ def test_standard_streams_are_written_through_the_descriptor(tmp_path):
     (``/dev/stdout`` itself is only classified here: writing it from a test with a regressed atomic_write, as
     root, would replace the system's symlink with a regular file.)
     """
-    from forcelfd.atomic import output_target
+    from forcelfd.core.atomic import output_target
 
     assert output_target("/dev/stdout")[1] == output_target("/dev/stderr")[1] == "descriptor"
     for path in ("/dev/fd/1", "/proc/self/fd/1"):
         log = tmp_path / "log.txt"
-        script = ("import sys\nprint('printed first', flush=True)\nfrom forcelfd.atomic import atomic_write\n"
+        script = ("import sys\nprint('printed first', flush=True)\nfrom forcelfd.core.atomic import atomic_write\n"
                   f"with atomic_write({path!r}) as fh:\n    fh.write('the csv\\n')\n")
         with log.open("w") as fh:
             subprocess.run([sys.executable, "-c", script], stdout=fh, check=True, timeout=120)
@@ -308,7 +308,7 @@ def test_model_save_to_a_folder_is_a_forcelfd_error(tmp_path):
 # ------------------------------------------------------------------------------------------ signals
 SLOW_WRITER = textwrap.dedent("""
     import sys, time
-    from forcelfd.atomic import atomic_write
+    from forcelfd.core.atomic import atomic_write
     try:
         with atomic_write(sys.argv[1], "wb") as fh:
             fh.write(b"x" * 2_000_000)

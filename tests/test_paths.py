@@ -1,9 +1,9 @@
-"""forcelfd.paths: default folders and the notebooks' quick mode."""
+"""forcelfd.core.paths: default folders and the notebooks' quick mode."""
 
 import pytest
 
-from forcelfd import paths
-from forcelfd.errors import ForceLfDError
+from forcelfd.core import paths
+from forcelfd.core.errors import ForceLfDError
 
 
 def test_quick_mode_explicit_value_wins(monkeypatch):

@@ -8,9 +8,15 @@ import numpy as np
 import pytest
 
 from forcelfd import ForceLfDError
-from forcelfd.experiments import EXPERIMENTS, evaluate, run_experiment, run_paper_experiments, select_test_trial
-from forcelfd.metrics import position_rmse
-from forcelfd.pipeline import ForceLfD, PipelineConfig
+from forcelfd.evaluation.experiments import (
+    EXPERIMENTS,
+    evaluate,
+    run_experiment,
+    run_paper_experiments,
+    select_test_trial,
+)
+from forcelfd.method.pipeline import ForceLfD, PipelineConfig
+from forcelfd.metrics.scores import position_rmse
 
 
 @pytest.fixture(scope="module")
@@ -115,7 +121,7 @@ def test_missing_magnitude_is_named(processed_demos):
 
 
 def test_lasa_position_velocity():
-    from forcelfd.lasa import load_lasa
+    from forcelfd.data.lasa import load_lasa
 
     demos = load_lasa("Angle", n_samples=200)
     model = ForceLfD(magnitudes=("position", "velocity"), resolution={"position": 100, "velocity": 20},

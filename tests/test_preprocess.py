@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from forcelfd import Demonstration, ForceLfDError
-from forcelfd.data import RigidTransform
-from forcelfd.preprocess import (
+from forcelfd.data.types import RigidTransform
+from forcelfd.method.preprocessing import (
     PreprocessConfig,
     contact_segment,
     moving_average,
@@ -133,7 +133,7 @@ def test_normalised_time():
 
 def test_time_based_windows_scale_with_the_sampling_rate():
     """filter_window_s / min_contact_s give the same physical window at any rate (here 10 Hz and 1 kHz)."""
-    from forcelfd.preprocess import PreprocessConfig
+    from forcelfd.method.preprocessing import PreprocessConfig
 
     cfg = PreprocessConfig(filter_window_s=0.5, min_contact_s=0.3)
     slow = cfg.in_samples(np.arange(50) / 10.0)
@@ -147,7 +147,7 @@ def test_time_based_windows_scale_with_the_sampling_rate():
 
 def test_time_based_window_smooths_a_1khz_recording_as_much_as_a_10hz_one(raw_demos):
     """At 1 kHz a 5-sample window is 5 ms and barely filters; filter_window_s=0.5 averages 500 samples."""
-    from forcelfd.preprocess import PreprocessConfig, preprocess
+    from forcelfd.method.preprocessing import PreprocessConfig, preprocess
 
     d = raw_demos[0]
     t = np.arange(d.t[0], d.t[-1], 1e-3)
@@ -166,7 +166,7 @@ def test_time_based_window_smooths_a_1khz_recording_as_much_as_a_10hz_one(raw_de
 
 @pytest.mark.parametrize("bad", [0, -1.0, float("nan"), "0.5", 1e9, True])
 def test_time_based_windows_validated(bad):
-    from forcelfd.preprocess import PreprocessConfig
+    from forcelfd.method.preprocessing import PreprocessConfig
 
     with pytest.raises(ForceLfDError, match="preprocess.filter_window_s must be null or a duration"):
         PreprocessConfig(filter_window_s=bad)

@@ -7,8 +7,8 @@ import json
 import pytest
 
 from forcelfd import ForceLfDError
-from forcelfd.paths import repo_root
-from forcelfd.readme import SECTIONS, render, section_text, stale_sections, update_section
+from forcelfd.core.paths import repo_root
+from forcelfd.tooling.readme import SECTIONS, render, section_text, stale_sections, update_section
 
 ROOT = repo_root()
 
@@ -48,7 +48,7 @@ def test_missing_markers_are_a_clear_error(tmp_path):
 
 
 def test_committed_records_hold_no_timings():
-    from forcelfd.readme import without_timings
+    from forcelfd.tooling.readme import without_timings
 
     assert without_timings({"a": 1, "seconds": 2.0, "b": [{"fit_seconds": 1, "c": 3}]}) == {"a": 1, "b": [{"c": 3}]}
     for path in sorted((ROOT / "results").glob("*.json")):
@@ -59,7 +59,7 @@ def test_committed_records_hold_no_timings():
 
 def test_the_test_command_is_one_everywhere():
     """The README's test command, the one CI runs (the last line of .ci/run) and the one `forcelfd bench` times."""
-    from forcelfd.bench import TEST_COMMAND
+    from forcelfd.tooling.bench import TEST_COMMAND
 
     command = " ".join(TEST_COMMAND)
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -72,7 +72,7 @@ def test_the_command_line_block_names_every_option():
     """Each subcommand's line(s) in README's Command line block give every option its parser has."""
     import argparse
 
-    from forcelfd.cli import build_parser
+    from forcelfd.cli.commands import build_parser
 
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     block = text.split("## Command line", 1)[1].split("```bash", 1)[1].split("```", 1)[0]

@@ -1,4 +1,4 @@
-"""forcelfd.report: figures and records the notebooks write."""
+"""forcelfd.core.report: figures and records the notebooks write."""
 
 import matplotlib
 
@@ -6,7 +6,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from forcelfd import report  # noqa: E402
+from forcelfd.core import report  # noqa: E402
 
 
 def _figure(y):

@@ -17,8 +17,8 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from forcelfd import readme  # noqa: E402
-from forcelfd.reproduce import numerics_environment, pinned_numerics, same_picture, update_figures  # noqa: E402
+from forcelfd.tooling import readme  # noqa: E402
+from forcelfd.tooling.reproduce import numerics_environment, pinned_numerics, same_picture, update_figures  # noqa: E402
 
 
 def _record(folder, stem, value):
@@ -44,7 +44,7 @@ def test_collect_records_leaves_a_record_that_differs_only_in_the_last_bits(tmp_
 
 
 def _save(folder, name, y, dpi=60):
-    from forcelfd.report import save_figure
+    from forcelfd.core.report import save_figure
 
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([0, 1, 2], y)

@@ -2,7 +2,7 @@
 
 * The corpus in ``tests/data/bad/`` (see its README) goes through the command line, which must exit with
   status 2 and print one ``forcelfd: error:`` line that names the file and the problem, with no traceback
-  (``forcelfd.cli.main`` in the test process for every case, a real ``python -m forcelfd`` for a sample, which
+  (``forcelfd.cli.commands`` in the test process for every case, a real ``python -m forcelfd`` for a sample, which
   must give the same). It also goes through the Python API, which must raise ``ForceLfDError`` with the same
   message.
 * Hypothesis fuzzes the CSV reader, the metadata reader and the configuration parser. They may raise
@@ -33,10 +33,11 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from conftest import HEADER, RAW, synthetic_csv, write_folder
-from forcelfd import ForceLfD, ForceLfDError, PipelineConfig, PreprocessConfig, hmm, load_demonstrations
-from forcelfd.atomic import atomic_write
-from forcelfd.cli import main
-from forcelfd.dataset_io import load_metadata, read_trial_csv
+from forcelfd import ForceLfD, ForceLfDError, PipelineConfig, PreprocessConfig, load_demonstrations
+from forcelfd.cli.commands import main
+from forcelfd.core.atomic import atomic_write
+from forcelfd.data.folder import load_metadata, read_trial_csv
+from forcelfd.method import hmm
 
 BAD = Path(__file__).resolve().parent / "data" / "bad"
 PREFIX = "forcelfd: error: "
@@ -119,7 +120,7 @@ def _case_args(case: str, out: Path, valid: Path) -> list[str]:
 
 
 def _main_in_process(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    """``forcelfd.cli.main(args)`` in this process, from ``cwd``, with its exit status and output captured: the
+    """``forcelfd.cli.commands(args)`` in this process, from ``cwd``, with its exit status and output captured: the
     command line without an interpreter start-up (0.6 s a case; :func:`test_cli_process_matches_in_process`
     checks on a sample that a real ``python -m forcelfd`` process gives the same)."""
     import contextlib
@@ -959,8 +960,8 @@ def test_viterbi_state_with_no_way_out():
 @pytest.mark.parametrize("limit", [100, 1000, 100_000])
 def test_deep_nesting_refused_whatever_the_recursion_limit(tmp_path, limit):
     """The depth check does not depend on the interpreter's recursion limit (other libraries change it)."""
-    from forcelfd import jsonio
-    from forcelfd.pipeline import PipelineConfig
+    from forcelfd.core import jsonio
+    from forcelfd.method.pipeline import PipelineConfig
 
     config = tmp_path / "config.json"
     config.write_text('{"tolerance": ' + "[" * 3000 + "]" * 3000 + "}")
@@ -1096,7 +1097,7 @@ def test_pseudo_count_at_the_bound_keeps_rows_normalised():
 def test_grid_is_counted_before_it_is_built(tmp_path, capsys):
     import time
 
-    from forcelfd.grids import MAX_GRID_RUNS, expand_grid
+    from forcelfd.evaluation.grids import MAX_GRID_RUNS, expand_grid
 
     big = {"tolerance": [0.01] * 1000, "n_time_groups": list(range(1, 1001)), "pseudo_emissions": [0.1] * 1000}
     t0 = time.perf_counter()
@@ -1137,12 +1138,12 @@ def test_rate_below_one_period_is_refused(tmp_path, capsys, tiny_model):
 
 
 def test_empty_only_is_refused_by_reproduce_and_bench(capsys, monkeypatch):
-    import forcelfd.reproduce
+    import forcelfd.tooling.reproduce
 
     def ran(*args, **kwargs):
         raise AssertionError("reproduce ran every notebook")
 
-    monkeypatch.setattr(forcelfd.reproduce, "reproduce", ran)
+    monkeypatch.setattr(forcelfd.tooling.reproduce, "reproduce", ran)
     for command in ("reproduce", "bench"):
         assert main([command, "--only", ""]) == 2
         err = capsys.readouterr().err.splitlines()

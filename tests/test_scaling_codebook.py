@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from forcelfd import ForceLfDError
-from forcelfd.codebook import Codebook, quantize
-from forcelfd.observations import default_n_time_groups, digital_sequence, time_symbols
-from forcelfd.scaling import MagnitudeScaler
+from forcelfd.method.codebook import Codebook, quantize
+from forcelfd.method.observations import default_n_time_groups, digital_sequence, time_symbols
+from forcelfd.method.scaling import MagnitudeScaler
 
 COLS = ("x", "y", "z", "fx", "fy", "fz")
 finite = st.floats(-1e4, 1e4, allow_nan=False, allow_infinity=False)

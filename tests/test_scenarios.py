@@ -17,9 +17,9 @@ import pytest
 
 import forcelfd
 from forcelfd import ForceLfDError, load_demonstrations, preprocess
-from forcelfd.cli import main
-from forcelfd.dataset_io import load_metadata
-from forcelfd.simulate import (
+from forcelfd.cli.commands import main
+from forcelfd.data.folder import load_metadata
+from forcelfd.data.simulate import (
     SCENARIOS,
     PaperScenario,
     SimulationConfig,
@@ -33,7 +33,7 @@ from forcelfd.simulate import (
 
 RAW = Path(__file__).resolve().parent.parent / "data" / "raw"
 SCENARIO_DIRS = {name: RAW / "scenarios" / name for name in ("timing", "two-routes")}
-_pre = importlib.import_module("forcelfd.preprocess")  # the module (forcelfd.preprocess is also a function)
+_pre = importlib.import_module("forcelfd.method.preprocessing")
 
 
 def _ma5(x: np.ndarray) -> np.ndarray:

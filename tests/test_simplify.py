@@ -1,4 +1,4 @@
-"""Tests of forcelfd.simplify: N-D Douglas–Peucker against a recursive reference, and Visvalingam–Whyatt."""
+"""Tests of forcelfd.method.simplify: N-D Douglas–Peucker against a recursive reference, and Visvalingam–Whyatt."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-import forcelfd.simplify as S
-from forcelfd.errors import ForceLfDError
-from forcelfd.simplify import douglas_peucker, max_deviation, simplify, visvalingam_whyatt
+import forcelfd.method.simplify as S
+from forcelfd.core.errors import ForceLfDError
+from forcelfd.method.simplify import douglas_peucker, max_deviation, simplify, visvalingam_whyatt
 
 SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -421,7 +421,7 @@ def test_kernel_equals_numpy_path_at_boundary_tolerance(x, data):
        repeat=st.booleans())  # fmt: skip
 def test_kernel_equals_numpy_path_on_trajectories(seed, n, d, noise, tol, repeat):
     """Longer smooth-plus-noise trajectories (several blocks of the kernel per segment), with pauses."""
-    from forcelfd.bench import smooth_plus_noise
+    from forcelfd.tooling.bench import smooth_plus_noise
 
     x = smooth_plus_noise(n, d, noise, seed=seed % 1000)
     if repeat:  # a pause: repeated rows, and coincident end points when it reaches the end
@@ -432,7 +432,7 @@ def test_kernel_equals_numpy_path_on_trajectories(seed, n, d, noise, tol, repeat
 @needs_numba
 @pytest.mark.parametrize("noise", [0.001, 0.01])
 def test_kernel_equals_numpy_path_at_bench_size(noise):
-    from forcelfd.bench import smooth_plus_noise
+    from forcelfd.tooling.bench import smooth_plus_noise
 
     x = smooth_plus_noise(20_000, 12, noise)
     got = douglas_peucker(x, 0.005, backend="numba")
@@ -511,7 +511,7 @@ def test_loaded_kernel_serves_auto_at_every_size():
 
 def test_small_inputs_do_not_import_numba():
     """A short-lived process (the command line) that simplifies small trajectories never pays for numba."""
-    code = ("import sys, numpy as np; from forcelfd.simplify import douglas_peucker; "
+    code = ("import sys, numpy as np; from forcelfd.method.simplify import douglas_peucker; "
             "douglas_peucker(np.random.default_rng(0).normal(size=(5000, 12)), 0.1); print('numba' in sys.modules)")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from forcelfd import ForceLfDError, load_demonstrations
-from forcelfd.dataset_io import load_metadata
-from forcelfd.simulate import (
+from forcelfd.data.folder import load_metadata
+from forcelfd.data.simulate import (
     CSV_DECIMALS,
     SimulationConfig,
     load_ground_truth,
@@ -155,7 +155,7 @@ def test_contact_segment_statistics(sim):
 
 
 def test_crop_of_preprocess_agrees_with_ground_truth(sim):
-    pre = importlib.import_module("forcelfd.preprocess")  # the module (forcelfd.preprocess is also a function)
+    pre = importlib.import_module("forcelfd.method.preprocessing")
     demos, _ = sim
     for d in demos:
         g = d.meta["ground_truth"]
@@ -255,8 +255,8 @@ def test_keypoint_statistics_of_committed_data():
     """N-D Douglas-Peucker at tolerance 0.005 on the seed-0 data (paper section 3: 18-88 key points, mean 53, from
     42-102 samples; Fig. 3b: 3-D << 6-D <= 12-D).  Loose bounds: the simulator is calibrated to these statistics,
     not tuned to them exactly."""
-    pre = importlib.import_module("forcelfd.preprocess")
-    pipe = importlib.import_module("forcelfd.pipeline")
+    pre = importlib.import_module("forcelfd.method.preprocessing")
+    pipe = importlib.import_module("forcelfd.method.pipeline")
     demos = [pre.preprocess(d) for d in load_demonstrations(RAW)]
     n = np.array([d.n_samples for d in demos])
     assert n.min() >= 40 and n.max() <= 105 and 65 <= n.mean() <= 80

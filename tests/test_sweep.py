@@ -16,13 +16,13 @@ import pandas as pd
 import pytest
 
 from forcelfd import ForceLfDError, PipelineConfig
-from forcelfd.cli import main
-from forcelfd.experiments import evaluate
-from forcelfd.grids import expand_grid, grid, one_at_a_time
-from forcelfd.notebook_runner import notebook_parameters
-from forcelfd.sensitivity import oat_summary, parameter_effects
-from forcelfd.sensitivity_plots import plot_heatmap, plot_oat
-from forcelfd.sweep import main_sweep, notebook_sweep, run_name
+from forcelfd.cli.commands import main
+from forcelfd.evaluation.experiments import evaluate
+from forcelfd.evaluation.grids import expand_grid, grid, one_at_a_time
+from forcelfd.evaluation.sensitivity import oat_summary, parameter_effects
+from forcelfd.plots.sensitivity import plot_heatmap, plot_oat
+from forcelfd.tooling.notebook_runner import notebook_parameters
+from forcelfd.tooling.sweep import main_sweep, notebook_sweep, run_name
 
 REPO = Path(__file__).resolve().parent.parent
 NB03 = REPO / "notebooks" / "03_keypoint_simplification.ipynb"  # a cheap repository notebook (~10 s a run)
@@ -325,7 +325,7 @@ def test_notebook_sweep_on_dask_cluster(tiny_notebook, tmp_path, capsys):
 
 def test_unreachable_scheduler_is_a_clear_error(raw_demos, monkeypatch):
     pytest.importorskip("distributed", reason="dask[distributed] is not installed")
-    monkeypatch.setattr("forcelfd.parallel.DASK_CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr("forcelfd.core.parallel.DASK_CONNECT_TIMEOUT", "1s")
     with pytest.raises(ForceLfDError, match="cannot connect to the Dask scheduler tcp://127.0.0.1:9"):
         grid(raw_demos[:3], {"tolerance": [0.01]}, base=MOTION, scheduler="tcp://127.0.0.1:9")
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from forcelfd import ForceLfD, ForceLfDError
-from forcelfd.trajectory import dense_trajectory
+from forcelfd.method.trajectory import dense_trajectory
 
 
 def keypoints(n: int = 25, seed: int = 0, duration: float = 6.0) -> pd.DataFrame:

@@ -14,9 +14,9 @@ import pytest
 
 from conftest import REPO, synthetic_csv, write_folder
 from forcelfd import ForceLfD, ForceLfDError, PipelineConfig, load_demonstrations
-from forcelfd.cli import main
-from forcelfd.dataset_io import load_metadata, read_trial_csv
-from forcelfd.trajectory import MAX_DENSE_SAMPLES, dense_trajectory
+from forcelfd.cli.commands import main
+from forcelfd.data.folder import load_metadata, read_trial_csv
+from forcelfd.method.trajectory import MAX_DENSE_SAMPLES, dense_trajectory
 
 N_TRIALS = 6
 
@@ -209,8 +209,8 @@ def test_sweep_names_the_source_cell_as_an_integer(tmp_path, capsys):
 
 def test_notebook_05_on_own_data_checks_no_claim_about_data_raw(tmp_path):
     """Pointed at other data, notebook 05 failed on an assert of a claim made about the embedded dataset."""
-    from forcelfd.simulate import write_simulated_dataset
-    from forcelfd.sweep import notebook_sweep
+    from forcelfd.data.simulate import write_simulated_dataset
+    from forcelfd.tooling.sweep import notebook_sweep
 
     data = tmp_path / "own"
     write_simulated_dataset(data, seed=3, n_users=4, n_trials=3)  # finer velocity groups do not help here

@@ -1,0 +1,26 @@
+"""Demonstrations: the data types, the dataset folder format (CSV per trial + metadata.json), LASA handwriting and the
+simulator of the paper's experiment.
+
+Every public name of the modules below is importable from here; they load on first use (``lazy_loader``), so
+importing one module does not import the others.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submodules=['folder', 'lasa', 'simulate', 'types'],
+    submod_attrs={
+        'folder': ['load_demonstrations', 'load_metadata', 'read_trial_csv', 'write_dataset'],
+        'lasa': ['LASA_MULTI_SHAPES', 'LASA_SINGLE_SHAPES', 'MAX_SAMPLES', 'lasa_shapes', 'load_lasa'],
+        'simulate': [
+            'CSV_DECIMALS', 'PaperScenario', 'SCENARIOS', 'Scenario', 'SimulationConfig', 'TimingScenario',
+            'TwoRoutesScenario', 'get_scenario', 'load_ground_truth', 'scenario_demonstrations', 'simulate_dataset',
+            'write_simulated_dataset',
+        ],
+        'types': [
+            'COLUMN_ORDER', 'DatasetMetadata', 'Demonstration', 'FORMAT_NAME', 'FORMAT_VERSION', 'KNOWN_COLUMNS',
+            'MAGNITUDES', 'RigidTransform', 'UNITS', 'magnitude_of',
+        ],
+    },
+)

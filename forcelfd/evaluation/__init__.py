@@ -1,0 +1,39 @@
+"""The evaluation engine (cross-validation under one protocol), the paper's experiments and claims, method comparisons,
+the benchmark, grids and sensitivity analyses.
+
+Every public name of the modules below is importable from here; they load on first use (``lazy_loader``), so
+importing one module does not import the others.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submodules=['benchmark', 'claims', 'compare', 'engine', 'experiments', 'grids', 'sensitivity'],
+    submod_attrs={
+        'benchmark': [
+            'DATASETS', 'LASA_CONFIG', 'SUMMARY_METRICS', 'benchmark_metrics', 'load_dataset', 'run_benchmark',
+            'summary_markdown', 'write_benchmark',
+        ],
+        'claims': ['PAPER_CLAIMS', 'check_claims', 'order_agreement', 'paper_reductions', 'reduction_from_pct'],
+        'compare': [
+            'ABLATION_STEPS', 'HMM_VARIANT', 'METHODS', 'PAPER_VARIANT', 'PROTOCOLS', 'ablation', 'compare_datasets',
+            'compare_methods', 'default_config', 'fold_indices', 'make_method', 'rank_methods', 'run_fold',
+            'summarise_datasets',
+        ],
+        'engine': [
+            'DEFAULT_N_POINTS', 'Fold', 'GIVEN', 'Query', 'SPLITS', 'check_every_method_ran', 'cross_validate',
+            'failed_mask', 'keypoint_times', 'leave_one_trial_out', 'leave_one_user_out', 'make_folds', 'paper_split',
+            'paper_test_trial', 'query_for', 'reference_config', 'time_paired_metrics',
+        ],
+        'experiments': [
+            'EXPERIMENTS', 'Experiment', 'VARIANTS', 'evaluate', 'experiment_config', 'fold_record', 'paper_table',
+            'paper_table_markdown', 'run_experiment', 'run_paper_experiments', 'select_test_trial',
+        ],
+        'grids': [
+            'MAX_GRID_RUNS', 'cell_value', 'check_grid', 'combinations', 'expand_grid', 'grid', 'is_scalar',
+            'one_at_a_time', 'value_text',
+        ],
+        'sensitivity': ['oat_summary', 'parameter_effects'],
+    },
+)

@@ -1,0 +1,339 @@
+"""The benchmark: every learner on every dataset and split, given what a robot knows, every metric at once.
+
+Runs on the evaluation engine (:func:`forcelfd.evaluation.cross_validate`); the grid is datasets ×
+splits × what is given × learners, and each cell is one engine run.
+
+Datasets (:data:`DATASETS`)
+    ``paper`` — the embedded simulation of the paper's experiment (``data/raw``); ``timing`` and
+    ``two-routes`` — the simulator's scenarios with strong timing variability and with two routes
+    (``data/raw/scenarios/``, :mod:`forcelfd.data.simulate`); ``lasa`` — the LASA handwriting shapes
+    (:mod:`forcelfd.data.lasa`), each shape its own dataset of 7 demonstrations, evaluated the way the
+    dynamical-systems literature does: each held-out demonstration reproduced from its own start point
+    (``given="start"``), with positions in the dataset's nominal mm.
+Splits
+    ``paper`` (the paper's single test trial), ``loo`` and ``louo`` (:data:`forcelfd.evaluation.SPLITS`);
+    ``louo`` needs users, which LASA does not have (it is skipped there, and said so in the folds table).
+Configurations
+    The simulated datasets use the paper's §3.4 configuration (12-D, tolerance 0.005); LASA uses position only
+    at the same tolerance and 100 groups per axis (:data:`LASA_CONFIG`).  The HMM learners apply their variant
+    to it.  Nothing is tuned on the folds reported here.
+
+Summaries (:func:`summarise`): per dataset × split × given × method, mean ± sd of every metric over folds, and
+for each metric the paired difference to the best other method (mean, standard error over folds, folds won).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..core.errors import ForceLfDError
+from ..data.types import Demonstration
+from ..method.pipeline import PipelineConfig
+from ..method.presets import EXPERIMENTS
+from .engine import GIVEN, SPLITS, cross_validate, failed_mask
+
+__all__ = [
+    "DATASETS",
+    "LASA_CONFIG",
+    "SUMMARY_METRICS",
+    "benchmark_metrics",
+    "load_dataset",
+    "run_benchmark",
+    "summarise",
+    "summary_markdown",
+    "write_benchmark",
+]
+
+#: Benchmark datasets.
+DATASETS: tuple[str, ...] = ("paper", "timing", "two-routes", "lasa")
+#: The configuration of the LASA shapes (2-D position; tolerance and resolution as notebook 13).
+LASA_CONFIG = PipelineConfig(magnitudes=("position",), tolerance=0.005, resolution={"position": 100})
+#: Samples per LASA demonstration in the benchmark (the files' 1000 resampled uniformly in time).
+LASA_SAMPLES = 200
+#: Controller rate of the dense robot reference whose jerk is reported [Hz].
+JERK_RATE_HZ = 100.0
+#: Metrics of the summary tables, in order.
+SUMMARY_METRICS: tuple[str, ...] = (
+    "rmse_euclid_mm", "rmse_axis_mm", "dtw_mm", "frechet_mm", "endpoint_mm", "force_rmse_n", "force_dtw_rmse_n",
+    "peak_force_err_n", "peak_time_err_pct", "press_width_err_pct", "jerk_rms_mm_s3", "swept_area_mm2",
+    "velocity_err_mm_s",
+)
+
+
+def load_dataset(name: str, *, root: str | Path | None = None,
+                 shapes: Sequence[str] | None = None) -> dict[str, list[Demonstration]]:
+    """A benchmark dataset as ``{sub-dataset: demonstrations}`` (one entry, or one per LASA shape).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`DATASETS`.
+    root : path, optional
+        The repository's ``data/raw`` (default: :func:`forcelfd.core.paths.raw_data_dir`).
+    shapes : sequence of str, optional
+        LASA shapes (default every one, :func:`forcelfd.data.lasa.lasa_shapes` with ``include_multi=True``).
+    """
+    from ..core.paths import raw_data_dir
+    from ..data.folder import load_demonstrations
+
+    base = Path(root) if root is not None else raw_data_dir()
+    if name == "paper":
+        return {"paper": load_demonstrations(base)}
+    if name in ("timing", "two-routes"):
+        folder = base / "scenarios" / name
+        if not folder.is_dir():
+            raise ForceLfDError(f"{folder}: the {name!r} scenario's dataset is missing "
+                                f"(regenerate it: forcelfd simulate --scenario {name} --out {folder})")
+        return {name: load_demonstrations(folder)}
+    if name == "lasa":
+        from ..data.lasa import lasa_shapes, load_lasa
+
+        shapes = list(shapes) if shapes is not None else lasa_shapes(include_multi=True)
+        return {f"lasa:{s}": load_lasa(s, n_samples=LASA_SAMPLES) for s in shapes}
+    raise ForceLfDError(f"unknown dataset {name!r}; expected one of {', '.join(DATASETS)}")
+
+
+def benchmark_metrics(lasa: bool):
+    """The metrics function of a dataset: :func:`forcelfd.metrics.trajectory_metrics` with the dense robot
+    reference at :data:`JERK_RATE_HZ` (over the reference's duration) and, for LASA, the literature's measures."""
+    from ..method.trajectory import dense_trajectory
+    from ..metrics.scores import trajectory_metrics
+
+    def metrics(generated: pd.DataFrame, reference: Demonstration) -> dict[str, float]:
+        dense = None
+        if generated["tau"].nunique() >= 2:
+            dense = dense_trajectory(generated, JERK_RATE_HZ, max(reference.duration, 2.0 / JERK_RATE_HZ))
+        return trajectory_metrics(generated, reference, dense=dense, lasa=lasa)
+
+    return metrics
+
+
+def _tasks(datasets: Mapping[str, Mapping[str, list[Demonstration]]], splits: Sequence[str],
+           given: Sequence[str]) -> list[tuple]:
+    tasks = []
+    for ds, parts in datasets.items():
+        lasa = ds == "lasa"
+        cfg = LASA_CONFIG if lasa else EXPERIMENTS["3.4"].config
+        for sub, demos in parts.items():
+            for split in splits:
+                if split == "louo" and any(d.user is None for d in demos):
+                    continue  # no users (LASA): leave-one-user-out does not apply
+                for g in given:
+                    tasks.append((ds, sub, demos, split, g, cfg, lasa))
+    return tasks
+
+
+def _run_task(task: tuple, methods: Sequence[str], seed: int) -> pd.DataFrame:
+    from ..learners import registry as learners
+
+    ds, sub, demos, split, given, cfg, lasa = task
+    templates = {}
+    for m in methods:
+        est = learners.make(m, cfg)
+        if "seed" in est.get_params():
+            est.set_params(seed=seed)
+        templates[m] = est
+    df = cross_validate(templates, demos, split=split, given=given, metrics=benchmark_metrics(lasa), config=cfg)
+    df.insert(0, "subset", sub)
+    df.insert(0, "dataset", ds)
+    return df
+
+
+def run_benchmark(
+    datasets: Sequence[str] | Mapping[str, Mapping[str, list[Demonstration]]] = DATASETS,
+    methods: Sequence[str] | None = None,
+    *,
+    given: Sequence[str] = ("start",),
+    splits: Sequence[str] = ("loo",),
+    n_jobs: int = 1,
+    seed: int = 0,
+    progress: bool = False,
+    lasa_shapes: Sequence[str] | None = None,
+) -> pd.DataFrame:
+    """Run the benchmark grid; one row per dataset × split × given × method × fold.
+
+    Parameters
+    ----------
+    datasets : sequence of str or mapping
+        Names from :data:`DATASETS`, or ``{name: {subset: demonstrations}}`` as :func:`load_dataset` gives.
+    methods : sequence of str, optional
+        Learner names (:func:`forcelfd.learners.names`; default all).
+    given, splits : sequence of str
+        From :data:`forcelfd.evaluation.GIVEN` and :data:`~forcelfd.evaluation.SPLITS`.
+    n_jobs : int
+        Engine runs in parallel (joblib); the numbers are identical whatever the number.
+    seed : int
+        Seed of the learners that take one.
+    progress : bool
+        A tqdm progress bar over the grid's cells.
+    lasa_shapes : sequence of str, optional
+        Restrict LASA to these shapes.
+
+    Returns
+    -------
+    DataFrame
+        ``dataset, subset`` and the engine's columns (:func:`forcelfd.evaluation.cross_validate`).
+    """
+    from ..learners import registry as learners
+
+    methods = list(methods) if methods is not None else list(learners.names())
+    unknown = [m for m in methods if m not in learners.names()]
+    if unknown or not methods:
+        raise ForceLfDError(f"unknown method(s) {', '.join(map(repr, unknown)) or '(none given)'}; expected some "
+                            f"of {', '.join(learners.names())}")
+    for g in given:
+        if g not in GIVEN:
+            raise ForceLfDError(f"unknown given {g!r}; expected one of {', '.join(GIVEN)}")
+    for s in splits:
+        if s not in SPLITS:
+            raise ForceLfDError(f"unknown split {s!r}; expected one of {', '.join(SPLITS)}")
+    if isinstance(datasets, Mapping):
+        data = dict(datasets)
+    else:
+        bad = [d for d in datasets if d not in DATASETS]
+        if bad or not datasets:
+            raise ForceLfDError(f"unknown dataset(s) {', '.join(map(repr, bad)) or '(none given)'}; expected some "
+                                f"of {', '.join(DATASETS)}")
+        data = {d: load_dataset(d, shapes=lasa_shapes) for d in datasets}
+    tasks = _tasks(data, list(splits), list(given))
+    t0 = time.perf_counter()
+    if n_jobs == 1:
+        it = tasks
+        if progress:
+            from tqdm.auto import tqdm
+
+            it = tqdm(tasks, desc="benchmark", unit="cell")
+        parts = [_run_task(t, methods, seed) for t in it]
+    else:
+        from joblib import Parallel, delayed
+
+        gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_run_task)(t, methods, seed) for t in tasks)
+        if progress:
+            from tqdm.auto import tqdm
+
+            gen = tqdm(gen, total=len(tasks), desc="benchmark", unit="cell")
+        parts = list(gen)
+    df = pd.concat(parts, ignore_index=True)
+    df.attrs["seconds"] = time.perf_counter() - t0
+    return df
+
+
+def summarise(folds: pd.DataFrame, metrics: Sequence[str] = SUMMARY_METRICS) -> pd.DataFrame:
+    """Per dataset × split × given × method: mean, sd and folds of every metric, and paired differences.
+
+    For each metric and group, the *best* method is the one with the lowest mean; every method gets
+    ``<metric>_diff`` — its mean paired difference to the best *other* method over the folds both ran
+    (negative: it is better) — with ``<metric>_diff_se`` (standard error of the paired difference, sd / sqrt(n))
+    and ``<metric>_won`` (folds where it is strictly lower than that other method), and ``<metric>_rank``.
+    LASA's shapes are pooled (their folds together).  Failed folds are left out and counted in ``failed``.
+
+    Returns
+    -------
+    DataFrame
+        One row per (dataset, split, given, method), methods in the order of first appearance.
+    """
+    need = {"dataset", "split", "given", "method", "subset", "fold", "error"}
+    if not isinstance(folds, pd.DataFrame) or not need <= set(folds.columns):
+        raise ForceLfDError(f"summarise expects the folds table of run_benchmark (columns {', '.join(sorted(need))})")
+    metrics = [m for m in metrics if m in folds.columns]
+    ok = folds[~failed_mask(folds)].copy()
+    ok["key"] = ok["subset"].astype(str) + "#" + ok["fold"].astype(str)
+    rows = []
+    order = list(dict.fromkeys(folds["method"]))
+    for (ds, split, given), g in folds.groupby(["dataset", "split", "given"], sort=False):
+        gok = ok[(ok["dataset"] == ds) & (ok["split"] == split) & (ok["given"] == given)]
+        present = [m for m in order if m in set(g["method"])]
+        out = {m: {"dataset": ds, "split": split, "given": given, "method": m,
+                   "n": int((g["method"] == m).sum()), "failed": int(failed_mask(g[g["method"] == m]).sum())}
+               for m in present}
+        for metric in metrics:
+            wide = gok.pivot_table(index="key", columns="method", values=metric, aggfunc="first")
+            means = {m: float(wide[m].mean()) if m in wide and wide[m].notna().any() else np.nan for m in present}
+            ranked = sorted((v, m) for m, v in means.items() if np.isfinite(v))
+            rank = {m: i + 1 for i, (_, m) in enumerate(ranked)}
+            for m in present:
+                col = wide[m] if m in wide else pd.Series(dtype=float)
+                out[m][f"{metric}_mean"] = means[m]
+                out[m][f"{metric}_std"] = float(col.std(ddof=1)) if col.notna().sum() > 1 else np.nan
+                others = [(v, o) for v, o in ranked if o != m]
+                if not np.isfinite(means[m]) or not others:
+                    out[m].update({f"{metric}_diff": np.nan, f"{metric}_diff_se": np.nan, f"{metric}_won": np.nan,
+                                   f"{metric}_rank": rank.get(m, np.nan), f"{metric}_vs": ""})
+                    continue
+                best_other = others[0][1]
+                pair = wide[[m, best_other]].dropna()
+                d = pair[m] - pair[best_other]
+                out[m].update({
+                    f"{metric}_diff": float(d.mean()) if len(d) else np.nan,
+                    f"{metric}_diff_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else np.nan,
+                    f"{metric}_won": int((d < 0).sum()),
+                    f"{metric}_rank": rank[m],
+                    f"{metric}_vs": best_other,
+                })
+        rows.extend(out.values())
+    return pd.DataFrame(rows)
+
+
+def _fmt(v: float) -> str:
+    if not np.isfinite(v):
+        return "–"
+    a = abs(v)
+    return f"{v:.3g}" if a >= 100 or a == 0 else f"{v:.2f}" if a >= 1 else f"{v:.3f}"
+
+
+def summary_markdown(summary: pd.DataFrame, metrics: Sequence[str] = ("rmse_euclid_mm", "dtw_mm", "frechet_mm",
+                                                                        "endpoint_mm", "force_dtw_rmse_n",
+                                                                        "peak_force_err_n")) -> str:
+    """Markdown tables of a :func:`summarise` result: one per dataset × split × given, mean ± sd per metric,
+    the best mean of each column in bold, and a paired-difference column for the first metric."""
+    if summary.empty:
+        return "(no results)\n"
+    lines = []
+    first = metrics[0]
+    for (ds, split, given), g in summary.groupby(["dataset", "split", "given"], sort=False):
+        cols = [m for m in metrics if f"{m}_mean" in g and g[f"{m}_mean"].notna().any()]
+        lines.append(f"### {ds} · split {split} · given {given}\n")
+        head = ["method", *cols]
+        if first in cols:
+            head.append(f"Δ{first} vs best other (± SE, folds won)")
+        lines.append("| " + " | ".join(head) + " |")
+        lines.append("|" + "---|" * len(head))
+        best = {m: g[f"{m}_mean"].min() for m in cols}
+        for _, r in g.iterrows():
+            cells = [str(r["method"]) + (f" ({int(r['failed'])} failed)" if r["failed"] else "")]
+            for m in cols:
+                txt = f"{_fmt(r[f'{m}_mean'])} ± {_fmt(r[f'{m}_std'])}"
+                cells.append(f"**{txt}**" if np.isfinite(r[f"{m}_mean"]) and r[f"{m}_mean"] == best[m] else txt)
+            if first in cols:
+                d = r.get(f"{first}_diff", np.nan)
+                n_ok = int(r["n"] - r["failed"])
+                cells.append("–" if not np.isfinite(d) else
+                             f"{d:+.3f} ± {_fmt(r[f'{first}_diff_se'])} vs {r[f'{first}_vs']} "
+                             f"({int(r[f'{first}_won'])}/{n_ok})")
+            lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_benchmark(out: str | Path, folds: pd.DataFrame, summary: pd.DataFrame | None = None) -> list[Path]:
+    """Write ``folds.csv``, ``summary.csv`` and ``summary.md`` into the folder ``out`` (atomically each)."""
+    from ..core.atomic import atomic_write
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ForceLfDError(f"{out}: exists and is not a folder (the benchmark writes three files into a folder)")
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarise(folds) if summary is None else summary
+    paths = [out / "folds.csv", out / "summary.csv", out / "summary.md"]
+    with atomic_write(paths[0], "w", newline="", encoding="utf-8") as fh:
+        folds.to_csv(fh, index=False, float_format="%.6g")
+    with atomic_write(paths[1], "w", newline="", encoding="utf-8") as fh:
+        summary.to_csv(fh, index=False, float_format="%.6g")
+    with atomic_write(paths[2], "w", encoding="utf-8") as fh:
+        fh.write(summary_markdown(summary))
+    return paths

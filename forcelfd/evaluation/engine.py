@@ -1,0 +1,380 @@
+"""The evaluation engine: splits, what a learner is given of the held-out trial, and the one fold loop.
+
+Every comparison in forcelfd — the paper's protocol, leave-one-out, the grids and sensitivity analysis, the
+method comparison and the benchmark — runs on :func:`cross_validate`.
+
+**Splits** (:data:`SPLITS`), each a list of :class:`Fold` (a held-out trial and the trials that train):
+
+``paper``
+    The paper's single "ideal" test trial — the one whose simplified length is closest to the mean simplified
+    length — selected **once per dataset** with the reference configuration (§3.4 by default,
+    :func:`paper_test_trial`), the other trials train.  Every learner and configuration evaluated on a dataset
+    uses that same trial.
+``loo``
+    Leave one trial out: every trial held out once, all others train.
+``louo``
+    Leave one user out: every trial held out once, and *no trial of its demonstrator* trains (the held-out
+    user's other trials never train).
+
+**What the learner is given** (:data:`GIVEN`), equal for every learner in a run:
+
+``none``
+    Nothing of the held-out trial: the learner generates at :data:`DEFAULT_N_POINTS` uniform normalised times.
+``start``
+    The held-out trial's first sample of every magnitude (the robot's measured start state, after
+    preprocessing), and the same uniform times; every learner conditions on it.
+``keypoint-times``
+    The paper's protocol: the normalised times of the held-out trial's key points (its simplification under
+    the reference configuration, scaled by a scaler fitted on the training trials); every learner is
+    generated and scored at those times, and a learner that uses its query times as an observation sequence
+    (the HMM, ``uses_keypoint_times``) uses them.  Under ``none`` and ``start`` such a learner generates its
+    own observation sequence (the paper's §3.5 uniform "digital" sequence, ``generate_at``) and is
+    interpolated at the uniform times.
+
+The learner only ever receives a :class:`Query` built by :func:`query_for` — normalised times and, under
+``start``, one sample — never the held-out demonstration itself.
+
+Under ``none`` the time-paired squared error is minimised, whatever the data, by the expected trajectory at
+each normalised time; the sample mean of N training demonstrations is within a factor sqrt(1 + 1/N) of that
+optimum (notebook 14 shows it).  The benchmark's default is therefore ``start``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..core.errors import ForceLfDError
+from ..data.types import Demonstration
+from ..method.cache import KeypointCache
+from ..method.learner import DEFAULT_N_POINTS, GIVEN, Query, TrajectoryLearner, query_for
+from ..method.preprocessing import PreprocessConfig, ensure_preprocessed
+from ..metrics.scores import force_rmse, position_rmse
+
+__all__ = [
+    "DEFAULT_N_POINTS",
+    "GIVEN",
+    "SPLITS",
+    "Fold",
+    "Query",
+    "cross_validate",
+    "check_every_method_ran",
+    "failed_mask",
+    "keypoint_times",
+    "leave_one_trial_out",
+    "leave_one_user_out",
+    "make_folds",
+    "paper_split",
+    "paper_test_trial",
+    "query_for",
+    "reference_config",
+    "time_paired_metrics",
+]
+
+#: The splits of :func:`make_folds`.
+SPLITS: tuple[str, ...] = ("paper", "loo", "louo")
+
+
+@dataclass(frozen=True)
+class Fold:
+    """One fold: ``test`` is held out, ``train`` (indices into the dataset) trains."""
+
+    index: int
+    test: int
+    train: tuple[int, ...]
+
+
+def reference_config():
+    """The configuration that defines the paper split and the key-point times: the paper's §3.4 experiment."""
+    from ..method.presets import experiment_config
+
+    return experiment_config("3.4", "paper")
+
+
+def _check_demos(demos: Sequence[Demonstration], preprocess_config: PreprocessConfig | None,
+                 where: str) -> list[Demonstration]:
+    demos = ensure_preprocessed(demos, preprocess_config, where=where)
+    if len(demos) < 2:
+        raise ForceLfDError(f"{where}: needs at least 2 demonstrations (one to hold out, one to train)")
+    return demos
+
+
+def paper_test_trial(demos: Sequence[Demonstration], config=None, *, cache: KeypointCache | None = None) -> int:
+    """Index of the trial whose simplified length is closest to the mean (first on ties): the paper's test trial.
+
+    The scaler is fitted on all trials (the paper normalises over the whole dataset before choosing).
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        Raw or preprocessed with ``config.preprocess``.
+    config : PipelineConfig, optional
+        Default :func:`reference_config` (§3.4).
+    """
+    from ..method.pipeline import ForceLfD
+
+    cfg = config or reference_config()
+    demos = ensure_preprocessed(demos, cfg.preprocess, where="paper_test_trial")
+    counts = ForceLfD(cfg).fit(demos, cache=cache).keypoint_counts_
+    return int(np.argmin(np.abs(counts - counts.mean())))
+
+
+def paper_split(demos: Sequence[Demonstration], config=None, *, cache: KeypointCache | None = None) -> list[Fold]:
+    """The paper's protocol: one fold holding out :func:`paper_test_trial`."""
+    test = paper_test_trial(demos, config, cache=cache)
+    return [Fold(0, test, tuple(j for j in range(len(demos)) if j != test))]
+
+
+def leave_one_trial_out(demos: Sequence[Demonstration]) -> list[Fold]:
+    """Every trial held out once; all the others train."""
+    n = len(demos)
+    return [Fold(i, i, tuple(j for j in range(n) if j != i)) for i in range(n)]
+
+
+def leave_one_user_out(demos: Sequence[Demonstration]) -> list[Fold]:
+    """Every trial held out once; no trial of the same user trains.
+
+    Raises
+    ------
+    ForceLfDError
+        If a demonstration has no user, or there is only one user.
+    """
+    users = [d.user for d in demos]
+    missing = [d.label for d in demos if d.user is None]
+    if missing:
+        raise ForceLfDError(f"leave-one-user-out needs every demonstration's user; {missing[0]} has none "
+                            "(metadata.json's trials list gives each trial a 'user')")
+    if len(set(map(str, users))) < 2:
+        raise ForceLfDError("leave-one-user-out needs demonstrations of at least 2 users")
+    return [Fold(i, i, tuple(j for j in range(len(demos)) if str(users[j]) != str(users[i])))
+            for i in range(len(demos))]
+
+
+def make_folds(demos: Sequence[Demonstration], split: str = "loo", config=None, *,
+               cache: KeypointCache | None = None) -> list[Fold]:
+    """The folds of a split (:data:`SPLITS`); ``config`` is the reference configuration of ``paper``."""
+    if split == "paper":
+        return paper_split(demos, config, cache=cache)
+    if split == "loo":
+        return leave_one_trial_out(demos)
+    if split == "louo":
+        return leave_one_user_out(demos)
+    raise ForceLfDError(f"unknown split {split!r}; expected one of {', '.join(SPLITS)}")
+
+
+def keypoint_times(train: Sequence[Demonstration], test: Demonstration, config=None, *,
+                   cache: KeypointCache | None = None) -> np.ndarray:
+    """The held-out trial's key-point times under ``config`` (scaler fitted on ``train``), shape (n_keypoints,)."""
+    from ..method.pipeline import ForceLfD
+
+    cfg = config or reference_config()
+    model = ForceLfD(cfg).fit(train, cache=cache)
+    return model.keypoints(test, cache=cache).tau
+
+
+def time_paired_metrics(generated: pd.DataFrame, reference: Demonstration) -> dict[str, float]:
+    """Position RMSE per axis and Euclidean [mm], and force RMSE per axis [N] where both have force."""
+    pos = position_rmse(generated, reference)
+    out = {"rmse_axis_mm": pos["rmse"], "rmse_euclid_mm": pos["euclidean"]}
+    if all(c in generated.columns and c in reference.columns for c in ("fx", "fy", "fz")):
+        out["force_rmse_n"] = force_rmse(generated, reference)["rmse"]
+    return out
+
+
+def default_metrics(generated: pd.DataFrame, reference: Demonstration) -> dict[str, float]:
+    """Every metric of :func:`forcelfd.metrics.trajectory_metrics` when available, else the time-paired ones."""
+    from ..metrics import scores as metrics
+
+    full = getattr(metrics, "trajectory_metrics", None)
+    if full is None:
+        return time_paired_metrics(generated, reference)
+    return full(generated, reference)
+
+
+def failed_mask(df: pd.DataFrame) -> pd.Series:
+    """True for the rows of a folds table whose learner failed on that fold (non-empty ``error``; none without the
+    column)."""
+    if "error" not in df.columns:
+        return pd.Series(False, index=df.index)
+    return df["error"].fillna("").astype(str) != ""
+
+
+def check_every_method_ran(df: pd.DataFrame) -> None:
+    """Raise a :class:`ForceLfDError` with its first reason when a method failed on every fold of a folds table."""
+    failed = failed_mask(df)
+    for method, f in failed.groupby(df["method"], sort=False):
+        if len(f) and f.all():
+            raise ForceLfDError(f"method {method!r} failed on every fold: "
+                                f"{df.loc[f.index, 'error'].iloc[0]}")
+
+
+def _learners(learner) -> dict[str, TrajectoryLearner]:
+    if isinstance(learner, Mapping):
+        items = dict(learner)
+    else:
+        items = {getattr(learner, "name", type(learner).__name__): learner}
+    if not items:
+        raise ForceLfDError("cross_validate: no learners")
+    for label, est in items.items():
+        if not isinstance(est, TrajectoryLearner):
+            raise ForceLfDError(f"cross_validate: learner {label!r} is a {type(est).__name__}, not a "
+                                "forcelfd.method.learner.TrajectoryLearner (build one with forcelfd.learners.make)")
+    return items
+
+
+def _fit(est: TrajectoryLearner, train: list[Demonstration], cache: KeypointCache) -> TrajectoryLearner:
+    from ..method.pipeline import ForceLfD
+
+    return est.fit(train, cache=cache) if isinstance(est, ForceLfD) else est.fit(train)
+
+
+def _step(row: dict, what: str, where: str, errors: str, func: Callable, *args, **kwargs) -> object:
+    """``func(*args, **kwargs)`` timed into ``row[what + "_seconds"]``; a ForceLfDError (e.g. no Viterbi path of
+    non-zero probability) raised naming ``where`` (``errors="raise"``) or recorded in ``row["error"]`` (None
+    returned)."""
+    t0 = time.perf_counter()
+    try:
+        return func(*args, **kwargs)
+    except ForceLfDError as exc:
+        if errors == "raise":
+            raise ForceLfDError(f"{where}: {what}: {exc}") from None
+        row["error"] = f"{what}: {exc}"
+        return None
+    finally:
+        row[f"{what}_seconds"] = time.perf_counter() - t0
+
+
+def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, TrajectoryLearner], given: str,
+              metrics: Callable, config, n_points: int, cache: KeypointCache, errors: str,
+              keep: bool) -> tuple[list[dict], dict]:
+    from sklearn.base import clone  # here, not at import: scikit-learn costs every command-line call 1 s
+
+    train = [demos[j] for j in fold.train]
+    test = demos[fold.test]
+    kp_tau = keypoint_times(train, test, config, cache=cache) if given == "keypoint-times" else None
+    query = query_for(test, given, keypoint_tau=kp_tau, n_points=n_points)
+    rows, generated = [], {}
+    for label, template in learners.items():
+        row: dict[str, object] = {"method": label, "given": given, "fold": fold.index, "test_index": fold.test,
+                                  "test_trial": test.name, "test_user": test.user, "n_train": len(train),
+                                  "n_points": int(query.tau.size), "error": ""}
+        where = f"fold {fold.index} (test {test.name}), {label}"
+        est = _step(row, "fit", where, errors, lambda t: _fit(clone(t), train, cache), template)
+        if est is not None:
+            # a learner of key-point times (an HMM) not given them generates its own observation sequence (§3.5)
+            own = given != "keypoint-times" and est.uses_keypoint_times
+            gen = _step(row, "generate", where, errors, est.generate_at if own else est.generate, query.tau,
+                        start=query.start)
+            if gen is not None:
+                if keep:
+                    generated[(label, fold.index)] = gen
+                row.update(metrics(gen, test))
+                info = getattr(est, "fold_info", None)
+                if callable(info):
+                    row.update(info(gen))
+        rows.append(row)
+    return rows, generated
+
+
+def cross_validate(
+    learner: TrajectoryLearner | Mapping[str, TrajectoryLearner],
+    demos: Sequence[Demonstration],
+    *,
+    split: str | Sequence[Fold] = "loo",
+    given: str = "start",
+    metrics: Callable[[pd.DataFrame, Demonstration], Mapping[str, float]] | None = None,
+    config=None,
+    preprocess_config: PreprocessConfig | None = None,
+    n_points: int = DEFAULT_N_POINTS,
+    n_jobs: int = 1,
+    cache: KeypointCache | None = None,
+    errors: str = "record",
+    progress: bool = False,
+    return_generated: bool = False,
+) -> pd.DataFrame | tuple[pd.DataFrame, dict[tuple[str, int], pd.DataFrame]]:
+    """Evaluate one or several learners on the same folds, given the same information: the only fold loop.
+
+    Parameters
+    ----------
+    learner : TrajectoryLearner or mapping of label to TrajectoryLearner
+        Unfitted templates; each fold fits a :func:`sklearn.base.clone` of each.
+    demos : sequence of Demonstration
+        The dataset, raw (preprocessed here once, with ``preprocess_config`` or the reference configuration's)
+        or preprocessed.
+    split : str or sequence of Fold
+        ``"paper"``, ``"loo"`` or ``"louo"`` (:data:`SPLITS`), or explicit folds.
+    given : str
+        What each learner is given of the held-out trial (:data:`GIVEN`; default ``"start"``).
+    metrics : callable, optional
+        ``metrics(generated, reference) -> dict`` (default: every metric of
+        :func:`forcelfd.metrics.trajectory_metrics`).
+    config : PipelineConfig, optional
+        The reference configuration: it selects the ``paper`` split's test trial and defines the key-point
+        times of ``given="keypoint-times"`` (default :func:`reference_config`, §3.4).
+    preprocess_config : PreprocessConfig, optional
+        Preprocessing of raw demonstrations (default: ``config.preprocess``).
+    n_points : int
+        Uniform times generated under ``none`` and ``start``.
+    n_jobs : int
+        Folds run in parallel with joblib (results are identical whatever the number).
+    cache : KeypointCache, optional
+        Shared simplification memo (a fresh one by default).
+    errors : {"record", "raise"}
+        A learner failing on a fold gives a row with its ``error`` (its metrics absent), or raises.
+    progress : bool
+        A tqdm progress bar over folds.
+    return_generated : bool
+        Also return every generated trajectory, keyed ``(method, fold)``.
+
+    Returns
+    -------
+    DataFrame
+        One row per (learner, fold): ``method, given, split, fold, test_index, test_trial, test_user,
+        n_train, n_points, error, fit_seconds, generate_seconds`` and the metrics (plus learner diagnostics such
+        as the HMM's ``n_states``).  With ``return_generated`` a tuple ``(rows, generated)``.
+    """
+    from ..method.pipeline import PipelineConfig
+
+    if given not in GIVEN:
+        raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}")
+    if errors not in ("record", "raise"):
+        raise ForceLfDError(f"errors must be 'record' or 'raise', got {errors!r}")
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0:
+        raise ForceLfDError(f"n_jobs must be a non-zero integer, got {n_jobs!r}")
+    if config is not None and not isinstance(config, PipelineConfig):
+        raise ForceLfDError(f"config must be a PipelineConfig, got {type(config).__name__}")
+    cfg = config or reference_config()
+    learners = _learners(learner)
+    demos = _check_demos(demos, preprocess_config or cfg.preprocess, "cross_validate")
+    cache = cache if cache is not None else KeypointCache()
+    if isinstance(split, str):
+        split_name = split
+        folds = make_folds(demos, split, cfg, cache=cache)
+    else:
+        split_name = "custom"
+        folds = list(split)
+        for f in folds:
+            if not isinstance(f, Fold) or not 0 <= f.test < len(demos) or f.test in f.train or not f.train:
+                raise ForceLfDError(f"cross_validate: invalid fold {f!r}")
+    metrics = metrics or default_metrics
+    args = (demos, learners, given, metrics, cfg, n_points, cache, errors, return_generated)
+    if n_jobs == 1:
+        it = folds
+        if progress:
+            from tqdm.auto import tqdm
+
+            it = tqdm(folds, desc="folds", leave=False)
+        results = [_run_fold(f, *args) for f in it]
+    else:
+        from joblib import Parallel, delayed
+
+        results = Parallel(n_jobs=n_jobs)(delayed(_run_fold)(f, *args) for f in folds)
+    df = pd.DataFrame([r for rows, _ in results for r in rows])
+    df.insert(2, "split", split_name)
+    if return_generated:
+        return df, {k: g for _, gen in results for k, g in gen.items()}
+    return df

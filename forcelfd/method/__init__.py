@@ -1,0 +1,50 @@
+"""The paper's method, stage by stage: preprocessing, scaling, N-D Douglas-Peucker, codebook, time observations, the
+discrete HMM, dense trajectories, the pipeline (:class:`ForceLfD`) and its model file, presets, and the learner
+protocol every learner follows (:class:`TrajectoryLearner`, what a learner is given).
+
+Every public name of the modules below is importable from here; they load on first use (``lazy_loader``), so
+importing one module does not import the others.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submodules=[
+        'cache', 'codebook', 'hmm', 'learner', 'model_io', 'observations', 'pipeline', 'preprocessing', 'presets',
+        'scaling', 'simplify', 'trajectory',
+    ],
+    submod_attrs={
+        'cache': ['KeypointCache'],
+        'codebook': ['Codebook', 'quantize'],
+        'hmm': [
+            'MAX_DENSE_ELEMENTS', 'MAX_STATES', 'PseudoCountMatrix', 'SPARSE_THRESHOLD', 'estimate',
+            'log_likelihood_of_path', 'viterbi',
+        ],
+        'learner': ['TrajectoryLearner', 'blend_start', 'check_start', 'check_tau', 'select_columns'],
+        'model_io': [
+            'ARRAYS', 'HEADER_KEYS', 'MAX_ABS_VALUE', 'MODEL_FORMAT', 'MODEL_FORMAT_VERSION', 'checksum',
+            'read_model_file', 'validate_saved_model', 'write_model_file',
+        ],
+        'observations': ['default_n_time_groups', 'digital_sequence', 'time_symbols'],
+        'pipeline': [
+            'ForceLfD', 'KeyPoints', 'MAX_GENERATED_POINTS', 'MAX_PSEUDO_COUNT', 'MAX_RESOLUTION', 'MAX_TIME_GROUPS',
+            'MAX_TOLERANCE', 'MAX_WEIGHT', 'PipelineConfig',
+        ],
+        'preprocessing': [
+            'MAX_DURATION_S', 'MAX_FILTER_WINDOW', 'MAX_SAMPLE_COUNT', 'PreprocessConfig', 'contact_segment',
+            'crop_contact', 'ensure_preprocessed', 'moving_average', 'normalised_time', 'preprocess',
+            'to_platform_frame', 'with_velocity',
+        ],
+        'presets': [
+            'ABLATION_STEPS', 'DEFAULT_VARIANT', 'EXPERIMENTS', 'Experiment', 'VARIANTS', 'check_variant',
+            'experiment_config', 'preset',
+        ],
+        'scaling': ['MagnitudeScaler'],
+        'simplify': [
+            'DP_BACKENDS', 'DP_KERNEL_MIN_POINTS', 'METHODS', 'douglas_peucker', 'douglas_peucker_work',
+            'dp_backends', 'load_dp_kernel', 'max_deviation', 'visvalingam_whyatt',
+        ],
+        'trajectory': ['MAX_DENSE_SAMPLES', 'dense_trajectory'],
+    },
+)

@@ -1,0 +1,319 @@
+"""The one learner interface: every trajectory learner of forcelfd, the paper's HMM pipeline included.
+
+A :class:`TrajectoryLearner` is a scikit-learn estimator (``get_params`` / ``set_params``,
+:func:`sklearn.base.clone` works, parameters are stored as given by the constructor and validated at
+:meth:`~TrajectoryLearner.fit`) with three methods.  It implements scikit-learn's parameter protocol itself
+rather than inheriting :class:`sklearn.base.BaseEstimator`, so that importing forcelfd (every command-line call)
+does not import scikit-learn and SciPy's statistics (about 1 s); ``tests/test_learner_protocol.py`` checks it
+against scikit-learn's own estimator checks.  The methods:
+
+``fit(demos)``
+    Learn from demonstrations, raw or preprocessed (a demonstration records whether it was preprocessed,
+    :attr:`forcelfd.data.Demonstration.preprocessing`; raw ones are preprocessed with the learner's
+    configuration, never twice).
+``generate(tau=None, *, n_points=None, start=None)``
+    The learned trajectory at normalised times ``tau`` (0 at the start of the movement, 1 at its end) as a
+    DataFrame with columns ``t`` [s], ``tau`` and one per learned feature in physical units (mm, mm/s, N,
+    N·m).  ``start`` is the robot's measured start state — the first sample of every modelled magnitude —
+    and the learner conditions its output on it, each in its own way (documented by each learner; the
+    default here: :func:`blend_start`).
+``score(demo, given="start")``
+    Minus the Euclidean time-paired position RMSE [mm] on a held-out demonstration (higher is better, as
+    scikit-learn's convention), given only what ``given`` allows (see :mod:`forcelfd.evaluation`).
+
+Learners that can use the held-out trial's key-point times as their observation sequence (the paper's
+protocol) say so with ``uses_keypoint_times = True``; every other learner is simply evaluated at those times.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+import pandas as pd
+
+from ..core.errors import ForceLfDError
+from ..data.types import MAGNITUDES, Demonstration
+
+__all__ = ["DEFAULT_N_POINTS", "GIVEN", "Query", "TrajectoryLearner", "blend_start", "check_start", "check_tau",
+           "query_for", "select_columns"]
+
+#: What a learner may be given of the held-out trial.
+GIVEN: tuple[str, ...] = ("none", "start", "keypoint-times")
+#: Uniform normalised times generated and scored under ``given="none"`` and ``"start"``.
+DEFAULT_N_POINTS = 100
+
+_TAU_SLACK = 1e-9
+
+
+def check_tau(tau: object, where: str = "generate") -> np.ndarray:
+    """Validate normalised times: a finite, non-empty 1-D array within [0, 1]; returns it as float, shape (n,)."""
+    try:
+        arr = np.asarray(tau, dtype=float)
+    except (TypeError, ValueError):
+        raise ForceLfDError(f"{where}: tau must be a 1-D array of normalised times (numbers in 0-1)") from None
+    if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise ForceLfDError(f"{where}: tau must be a non-empty, finite 1-D array of normalised times")
+    if arr.min() < -_TAU_SLACK or arr.max() > 1 + _TAU_SLACK:
+        raise ForceLfDError(f"{where}: tau must lie in [0, 1] (normalised time), got {arr.min():g}..{arr.max():g}")
+    return np.clip(arr, 0.0, 1.0)
+
+
+def check_magnitudes(magnitudes: object) -> tuple[str, ...]:
+    """Validate a list of magnitudes (position required); returns them in canonical order."""
+    mags = (magnitudes,) if isinstance(magnitudes, str) else tuple(magnitudes)  # type: ignore[arg-type]
+    bad = [m for m in mags if m not in MAGNITUDES]
+    if bad or not mags:
+        raise ForceLfDError(f"magnitudes: unknown {bad!r}; expected some of {', '.join(MAGNITUDES)}")
+    if "position" not in mags:
+        raise ForceLfDError("magnitudes must include 'position' (the trajectory to learn)")
+    if len(set(mags)) != len(mags):
+        raise ForceLfDError(f"magnitudes lists a magnitude twice: {list(mags)}")
+    return tuple(m for m in MAGNITUDES if m in mags)
+
+
+def select_columns(demos: Sequence[Demonstration], magnitudes: Sequence[str]) -> tuple[str, ...]:
+    """The feature columns of ``magnitudes`` in the first demonstration, checked present in all of them."""
+    first = demos[0]
+    cols: list[str] = []
+    for m in magnitudes:
+        axes = first.axes(m)
+        if not axes:
+            raise ForceLfDError(
+                f"{first.label}: has no {m} data, but the learner's magnitudes include it "
+                f"(set magnitudes to a subset of {', '.join(first.magnitudes)})"
+            )
+        cols.extend(axes)
+    for d in demos[1:]:
+        missing = [c for c in cols if c not in d.columns]
+        if missing:
+            raise ForceLfDError(f"{d.label}: lacks column(s) {', '.join(missing)} that the other demonstrations have")
+    return tuple(cols)
+
+
+def check_start(start: object, columns: Sequence[str], where: str = "generate") -> np.ndarray | None:
+    """The start state as a vector in ``columns`` order, shape (n_features,), or None.
+
+    Parameters
+    ----------
+    start : mapping of column to value, array of shape (n_features,), or None
+        A mapping must hold every column (extra columns are ignored: a robot may measure more than a learner
+        models); an array must have one value per column, in ``columns`` order.
+    """
+    if start is None:
+        return None
+    columns = list(columns)
+    if isinstance(start, Mapping):
+        missing = [c for c in columns if c not in start]
+        if missing:
+            raise ForceLfDError(f"{where}: start lacks {', '.join(missing)} (it must give every learned column: "
+                                f"{', '.join(columns)})")
+        vec = [start[c] for c in columns]
+    else:
+        vec = start
+    try:
+        arr = np.asarray(vec, dtype=float)
+    except (TypeError, ValueError):
+        raise ForceLfDError(f"{where}: start must be numbers, one per learned column ({', '.join(columns)})") from None
+    if arr.shape != (len(columns),) or not np.all(np.isfinite(arr)):
+        raise ForceLfDError(f"{where}: start must be {len(columns)} finite numbers ({', '.join(columns)}), "
+                            f"got shape {arr.shape}")
+    return arr
+
+
+def blend_start(tau: np.ndarray, X: np.ndarray, x0_generated: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """Shift a trajectory so it begins at ``start``, the shift fading linearly to zero at ``tau = 1``.
+
+    ``X'(tau) = X(tau) + (1 - tau) (start - x0_generated)``: the generic start conditioning of a learner
+    without a probabilistic model of how the start relates to the rest of the movement.
+
+    Parameters
+    ----------
+    tau : ndarray, shape (n,)
+    X : ndarray, shape (n, n_features)
+    x0_generated : ndarray, shape (n_features,)
+        The learner's own state at ``tau = 0``.
+    start : ndarray, shape (n_features,)
+    """
+    return X + (1.0 - tau)[:, None] * (start - x0_generated)[None, :]
+
+
+@dataclass(frozen=True)
+class Query:
+    """Everything a learner is given of a held-out trial.
+
+    Attributes
+    ----------
+    given : str
+        One of :data:`GIVEN`.
+    tau : ndarray, shape (n,)
+        The normalised times to generate at (and to score at).
+    start : dict of str to float, or None
+        Under ``start``: the held-out trial's first sample, every column it has (physical units).
+    """
+
+    given: str
+    tau: np.ndarray
+    start: dict[str, float] | None
+
+
+def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | None = None,
+              n_points: int = DEFAULT_N_POINTS) -> Query:
+    """What a learner is given of the held-out trial ``test`` (see the module docstring).
+
+    Parameters
+    ----------
+    test : Demonstration
+        The preprocessed held-out trial.
+    given : str
+        One of :data:`GIVEN`.
+    keypoint_tau : ndarray, optional
+        Required for ``keypoint-times``.
+    n_points : int
+        Uniform times for ``none`` and ``start``.
+    """
+    if given not in GIVEN:
+        raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}")
+    if given == "keypoint-times":
+        if keypoint_tau is None:
+            raise ForceLfDError("given='keypoint-times' needs the held-out trial's key-point times")
+        tau = np.asarray(keypoint_tau, dtype=float).copy()
+        tau.setflags(write=False)
+        return Query(given, tau, None)
+    if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
+        raise ForceLfDError(f"n_points must be an integer >= 2, got {n_points!r}")
+    tau = np.linspace(0.0, 1.0, int(n_points))
+    tau.setflags(write=False)
+    start = None
+    if given == "start":
+        start = {c: float(v) for c, v in zip(test.columns, test.values[0], strict=True)}
+    return Query(given, tau, start)
+
+
+class TrajectoryLearner:
+    """Base class of every learner (see the module docstring for the interface).
+
+    Subclasses set ``name`` (the benchmark name) and implement :meth:`fit` and :meth:`generate`; the
+    helpers here give them common checks and the output frame.  The parameters are the keyword arguments of
+    the subclass's ``__init__`` (no ``*args``), stored under their own names, as scikit-learn requires.
+    """
+
+    #: The learner's benchmark name (:func:`forcelfd.learners.make`).
+    name: ClassVar[str] = "base"
+    #: True when the learner uses the times it is asked for as its observation sequence (an HMM).
+    uses_keypoint_times: ClassVar[bool] = False
+
+    def fit(self, demos: Sequence[Demonstration]) -> TrajectoryLearner:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def generate(self, tau: np.ndarray | None = None, *, n_points: int | None = None,
+                 start: Mapping[str, float] | np.ndarray | None = None) -> pd.DataFrame:  # pragma: no cover
+        raise NotImplementedError
+
+    # ------------------------------------------------- scikit-learn's parameter protocol
+    @classmethod
+    def _get_param_names(cls) -> list[str]:
+        """The constructor's parameter names, sorted (scikit-learn's rule: no ``*args``; ``**kwargs`` ignored)."""
+        init = cls.__init__
+        if init is object.__init__:
+            return []
+        params = [p for p in inspect.signature(init).parameters.values()
+                  if p.name != "self" and p.kind != p.VAR_KEYWORD]
+        if any(p.kind == p.VAR_POSITIONAL for p in params):
+            raise TypeError(f"{cls.__name__}.__init__ takes *args; a learner's parameters must be keywords")
+        return sorted(p.name for p in params)
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """The learner's parameters by name; with ``deep``, also ``<name>__<sub>`` of parameters that are
+        estimators themselves (as :meth:`sklearn.base.BaseEstimator.get_params`)."""
+        out: dict[str, Any] = {}
+        for key in self._get_param_names():
+            value = getattr(self, key)
+            if deep and hasattr(value, "get_params") and not isinstance(value, type):
+                out.update((f"{key}__{k}", v) for k, v in value.get_params().items())
+            out[key] = value
+        return out
+
+    def set_params(self, **params: Any) -> TrajectoryLearner:
+        """Set parameters by name (``<name>__<sub>`` for a nested estimator's); returns the learner.
+
+        Raises
+        ------
+        ValueError
+            For a name the learner does not have (scikit-learn's exception type; a :class:`ForceLfDError`).
+        """
+        if not params:
+            return self
+        valid = self.get_params(deep=True)
+        nested: dict[str, dict[str, Any]] = {}
+        for key, value in params.items():
+            key, delim, sub = key.partition("__")
+            if key not in valid:
+                raise ForceLfDError(f"invalid parameter {key!r} for {type(self).__name__}; valid parameters: "
+                                    f"{', '.join(self._get_param_names()) or '(none)'}")
+            if delim:
+                nested.setdefault(key, {})[sub] = value
+            else:
+                setattr(self, key, value)
+                valid[key] = value
+        for key, sub_params in nested.items():
+            valid[key].set_params(**sub_params)
+        return self
+
+    def __sklearn_tags__(self):
+        """scikit-learn's estimator tags (:func:`sklearn.utils.get_tags`): those of a plain ``BaseEstimator``."""
+        from sklearn.base import BaseEstimator  # on first use only: the import costs about 1 s
+
+        return BaseEstimator.__sklearn_tags__(self)
+
+    def __repr__(self) -> str:
+        """``Name(param=value, ...)`` with the parameters that differ from the constructor's defaults."""
+        sig = inspect.signature(type(self).__init__).parameters
+        parts = []
+        for key, value in self.get_params(deep=False).items():
+            default = sig[key].default if key in sig else inspect.Parameter.empty
+            try:
+                same = default is not inspect.Parameter.empty and bool(default == value)
+            except Exception:  # noqa: BLE001 - arrays and other values without a plain truth value
+                same = default is value
+            if not same:
+                parts.append(f"{key}={value!r}")
+        return f"{type(self).__name__}({', '.join(parts)})"
+
+    # ----------------------------------------------------------------- helpers
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "columns_"):
+            raise ForceLfDError(f"this {type(self).__name__} is not fitted: call fit first")
+
+    def _frame(self, tau: np.ndarray, X: np.ndarray, duration: float) -> pd.DataFrame:
+        df = pd.DataFrame(np.asarray(X, dtype=float), columns=list(self.columns_))
+        df.insert(0, "tau", tau)
+        df.insert(0, "t", tau * duration)
+        return df
+
+    def score(self, demo: Demonstration, given: str = "start") -> float:
+        """Minus the Euclidean time-paired position RMSE [mm] on one held-out demonstration.
+
+        Parameters
+        ----------
+        demo : Demonstration
+            A held-out demonstration (raw or preprocessed like the training ones).
+        given : {"none", "start"}
+            What of ``demo`` the learner is given (:data:`forcelfd.evaluation.GIVEN`); it is generated at
+            100 uniform normalised times.
+        """
+        from ..metrics.scores import position_rmse
+        from .preprocessing import ensure_preprocessed
+
+        self._check_fitted()
+        if given not in ("none", "start"):
+            raise ForceLfDError(f"score: given must be 'none' or 'start', got {given!r} (keypoint-times needs the "
+                                "training folds: use forcelfd.evaluation.cross_validate)")
+        pre = getattr(self, "preprocess_config_", None)
+        test = ensure_preprocessed([demo], pre, where="score")[0]
+        q = query_for(test, given)
+        gen = self.generate(q.tau, start=q.start)
+        return -position_rmse(gen, test)["euclidean"]

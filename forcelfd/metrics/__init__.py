@@ -1,0 +1,20 @@
+"""Scores of a generated trajectory against a demonstration: time-paired RMSE, DTW, Frechet, force and press errors,
+LASA's measures.
+
+Every public name of the modules below is importable from here; they load on first use (``lazy_loader``), so
+importing one module does not import the others.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submodules=['scores'],
+    submod_attrs={
+        'scores': [
+            'METRICS', 'METRIC_DIRECTIONS', 'dtw_aligned_rmse', 'dtw_distance', 'dtw_path', 'endpoint_error',
+            'force_rmse', 'frechet_distance', 'paired_reference', 'position_rmse', 'press_metrics', 'rms_jerk',
+            'rmse', 'swept_error_area', 'trajectory_metrics', 'velocity_error',
+        ],
+    },
+)

@@ -1,0 +1,1015 @@
+"""Benchmark suite ("scale and speed"): ``forcelfd bench [--quick] [--only CASE] [--out CSV]``.
+
+Every case times forcelfd against a named reference *in the same run* and returns :class:`BenchRow` s
+(case, our seconds, reference name, reference seconds, ratio = reference / ours, agreement of the results,
+peak memory where relevant, the issue's target and whether it is met).  The references are
+
+``rdp``
+    ``rdp.rdp(..., algo="iter", return_mask=True)`` (PyPI ``rdp``) with an N-D distance function computing the
+    same quantity as :func:`forcelfd.method.simplify.douglas_peucker` (distance to the line through the segment's end
+    points by projection, to the start point when they coincide); kept indices must agree.
+``hmmlearn``
+    ``hmmlearn.hmm.CategoricalHMM.decode(..., algorithm="viterbi")`` given the same (dense) parameters; the
+    log-probability must agree, and the path too up to ties between equally probable states (``"yes (tie)"``:
+    forcelfd breaks ties to the smallest state index, hmmlearn to the largest).
+``NumPy path (forcelfd)``
+    the vectorised NumPy Douglas–Peucker (``backend="numpy"``, the tested reference) against the compiled kernel
+    at a million points, whose target is an absolute CPU budget; the kept indices must agree.  These rows also
+    give the physical floor: one streaming read of the input, timed in the same run, and how many times it ours
+    is (with the recursion's distances per point, :func:`forcelfd.method.simplify.douglas_peucker_work`).
+``saving on one dp-large call``
+    what loading the compiled kernel in a fresh process costs, against what it saves on one million-point call.
+``same grid, n_jobs=1``
+    ``forcelfd benchmark``'s full grid run with one worker, against two; the numbers must be bit-identical.
+``target <x> s``
+    where the issue sets an absolute budget and there is nothing to compare with (a million states, the
+    end-to-end fit, an explorer update, ``forcelfd reproduce``, the README's test command): the ratio is then
+    budget / ours (> 1: within budget).
+
+At ``--quick`` sizes the ratios are shown but no target is judged (``met`` blank, and the table says so).
+
+When a reference library is missing the row says so (reference ``"rdp (not installed)"``, NaN seconds)
+instead of failing.  Times are the best of ``repeat`` runs of wall-clock time (:func:`time.perf_counter`;
+the slow references, rdp and hmmlearn, run once);
+the process CPU time of the same best run is reported too, since on a shared machine it is the better
+estimate of "seconds on one core" (for the benchmark grid it includes the worker processes).  Memory is the
+peak of :mod:`tracemalloc` (NumPy's allocations included) during one extra, untimed run, above what was
+allocated before it (the inputs).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import math
+import os
+import platform
+import time
+import tracemalloc
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core.errors import ForceLfDError
+
+__all__ = [
+    "CASES",
+    "TEST_COMMAND",
+    "BenchRow",
+    "Sizes",
+    "digital_observations",
+    "format_table",
+    "machine_info",
+    "nd_line_distance",
+    "paper_like_demos",
+    "read_rows",
+    "record_markdown",
+    "run_suite",
+    "suite_record",
+    "smooth_plus_noise",
+]
+
+MIB = 2.0**20
+#: The README's test command (also the last line of ``.ci/run``; ``tests/test_readme.py`` checks both).
+TEST_COMMAND: tuple[str, ...] = ("python", "-m", "pytest", "--nbval-lax", "-n", "auto", "--dist", "loadgroup",
+                                 "tests", "notebooks")
+
+
+# ----------------------------------------------------------------------------------------------------------
+# rows, sizes, timing
+# ----------------------------------------------------------------------------------------------------------
+@dataclass
+class BenchRow:
+    """One line of the benchmark table.
+
+    Attributes
+    ----------
+    case : str
+        Short name, e.g. ``"dp-rdp"``.
+    description : str
+        What was measured (sizes, data).
+    ours_s, ours_cpu_s : float
+        Best wall-clock time of forcelfd [s] and the process CPU time of that run [s].
+    reference : str
+        Name of what we compare with (``"rdp 0.8"``, ``"hmmlearn 0.3.3"``, ``"target 2 s"``, or
+        ``"rdp (not installed)"``).
+    reference_s, reference_cpu_s : float
+        Its wall-clock time [s] (the budget for a target) and process CPU time [s]; NaN when unavailable.
+    ratio : float
+        ``reference_s / ours_s`` (> 1: ours faster or within budget); NaN when unavailable.
+    agree : str
+        ``"yes"`` when ours and the reference give the same result (kept indices; path and log-probability),
+        ``"NO"`` when not, ``"-"`` when there is nothing to compare.
+    memory_mib : float
+        Peak traced memory of one run above its inputs [MiB]; NaN when not measured.
+    target : str
+        The issue's target for this case.
+    met : str
+        ``"yes"``, ``"no"`` or ``"-"`` (no target, reference unavailable); for a time budget ``"CPU only"``
+        when the CPU time is within it but the wall-clock time is not (a shared machine); ``""`` (blank) at the
+        quick sizes, where no target is judged.
+    note : str
+        Details: log-probabilities, numbers of kept points and states, memory scaling, physical floors.
+    sizes : str
+        ``"full"`` (the issue's sizes, where the targets apply) or ``"quick"``.
+    """
+
+    case: str
+    description: str
+    ours_s: float
+    ours_cpu_s: float
+    reference: str
+    reference_s: float = math.nan
+    reference_cpu_s: float = math.nan
+    ratio: float = math.nan
+    agree: str = "-"
+    memory_mib: float = math.nan
+    target: str = ""
+    met: str = "-"
+    note: str = ""
+    sizes: str = "full"
+
+
+@dataclass(frozen=True)
+class Sizes:
+    """Problem sizes of one suite run (the full one of the issue, or ``quick`` for CI)."""
+
+    dp_rdp_points: int = 20_000
+    dp_large_points: int = 1_000_000
+    dims: int = 12
+    tolerance: float = 0.005
+    hmm_states: int = 2000
+    hmm_steps: int = 1000
+    hmm_large_states: int = 1_000_000
+    hmm_symbols: int = 100
+    e2e_users: int = 100
+    e2e_trials: int = 10
+    repeat: int = 3
+    quick: bool = False
+
+
+FULL = Sizes()
+QUICK = Sizes(dp_rdp_points=1_000, dp_large_points=50_000, hmm_states=200, hmm_steps=200,
+              hmm_large_states=20_000, e2e_users=10, e2e_trials=2, repeat=2, quick=True)
+
+
+def _best_of(fn: Callable[[], Any], repeat: int) -> tuple[float, float, Any]:
+    """Run ``fn`` ``repeat`` times; (best wall seconds, CPU seconds of that run, the result of that run)."""
+    best, best_cpu, best_out = math.inf, math.nan, None
+    for _ in range(max(1, repeat)):
+        w0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+        if wall < best:
+            best, best_cpu, best_out = wall, cpu, out
+        out = None  # keep only the best run's result while the next one computes
+    return best, best_cpu, best_out
+
+
+def _peak_mib(fn: Callable[[], Any]) -> float:
+    """Peak traced memory of one call of ``fn`` above what was allocated before it [MiB]."""
+    was_tracing = tracemalloc.is_tracing()
+    if not was_tracing:
+        tracemalloc.start()
+    try:
+        base, _ = tracemalloc.get_traced_memory()
+        tracemalloc.reset_peak()
+        fn()
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        if not was_tracing:
+            tracemalloc.stop()
+    return (peak - base) / MIB
+
+
+def _version(dist: str) -> str | None:
+    try:
+        return importlib.metadata.version(dist)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def _ratio(reference_s: float, ours_s: float) -> float:
+    return reference_s / ours_s if ours_s > 0 and math.isfinite(reference_s) else math.nan
+
+
+def _met_budget(wall: float, cpu: float, budget: float, extra_ok: bool = True) -> str:
+    """``"yes"`` within ``budget`` seconds of wall-clock time; ``"CPU only"`` when only the CPU time is (the wall
+    time then includes waiting for a core shared with other processes); else ``"no"``."""
+    if not extra_ok:
+        return "no"
+    return "yes" if wall < budget else "CPU only" if cpu < budget else "no"
+
+
+def machine_info() -> dict[str, str]:
+    """What the suite ran on: CPU model and cores, Python, NumPy, SciPy and the references' versions."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    import scipy
+
+    return {
+        "cpu": cpu,
+        "cores": str(os.cpu_count()),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "rdp": _version("rdp") or "not installed",
+        "hmmlearn": _version("hmmlearn") or "not installed",
+    }
+
+
+# ----------------------------------------------------------------------------------------------------------
+# data
+# ----------------------------------------------------------------------------------------------------------
+def smooth_plus_noise(n: int, d: int = 12, noise: float = 0.001, seed: int = 0) -> np.ndarray:
+    """Simulator-like trajectory: smooth motion plus sensor noise, every channel normalised to [0, 1].
+
+    Parameters
+    ----------
+    n, d : int
+        Samples and channels.
+    noise : float
+        Standard deviation of the Gaussian noise as a fraction of each channel's range.  With the tolerance
+        0.005 of the paper's §3.3–3.5, 0.001 keeps about a fifth of the points; 0.01 keeps nearly all of them
+        (the deepest, most expensive case for Douglas–Peucker).
+    seed : int
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, d)
+        Each channel a sum of three sinusoids (0.5–4 cycles over the record) plus noise, min–max normalised.
+    """
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 1.0, n)
+    x = np.empty((n, d))
+    for k in range(d):
+        freq = rng.uniform(0.5, 4.0, 3)
+        phase = rng.uniform(0.0, 2 * np.pi, 3)
+        amp = rng.uniform(0.2, 1.0, 3)
+        x[:, k] = (amp[:, None] * np.sin(2 * np.pi * freq[:, None] * t + phase[:, None])).sum(axis=0)
+    x += rng.normal(0.0, noise, x.shape) * np.ptp(x, axis=0)
+    x -= x.min(axis=0)
+    x /= x.max(axis=0)
+    return x
+
+
+def nd_line_distance(point: np.ndarray, start: np.ndarray, end: np.ndarray) -> float:
+    """Distance of ``point`` to the line through ``start`` and ``end`` in any dimension (the ``dist`` for rdp).
+
+    Parameters
+    ----------
+    point, start, end : numpy.ndarray, shape (n_dims,)
+
+    Returns
+    -------
+    float
+        ``|AP - (AP·AB / AB·AB) AB|``, or ``|AP|`` when ``start == end`` (units of the points).
+    """
+    ab = end - start
+    ap = point - start
+    den = float(ab @ ab)
+    if den == 0.0:
+        return float(np.sqrt(ap @ ap))
+    r = ap - (float(ap @ ab) / den) * ab
+    return float(np.sqrt(r @ r))
+
+
+def paper_like_demos(m: int, n_symbols: int, n_demos: int = 30, seed: int = 0
+                     ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """State and symbol sequences of ``n_demos`` demonstrations over ``m`` states, like the paper's models.
+
+    Hidden states are codebook entries visited along a trajectory, each demonstration visiting ``m // 10`` of
+    them in trajectory order (state indices shuffled, as a lexicographically sorted codebook would be), every
+    state at least once; the symbol of a visit is its normalised time in ``n_symbols`` groups, so each state
+    emits only the few symbols it was seen with and transitions are banded.
+
+    Returns
+    -------
+    states, observations : list of numpy.ndarray of int64
+        One pair of equally long sequences per demonstration.
+    """
+    rng = np.random.default_rng(seed)
+    code_of_position = rng.permutation(m)
+    length = max(2, m // 10)
+    positions = [np.sort(rng.choice(m, size=length, replace=False)) for _ in range(n_demos)]
+    seen = np.zeros(m, dtype=bool)
+    for p in positions:
+        seen[p] = True
+    positions[0] = np.union1d(positions[0], np.flatnonzero(~seen))
+    states, observations = [], []
+    for p in positions:
+        t = np.arange(p.size) / (p.size - 1)
+        states.append(code_of_position[p])
+        observations.append(np.minimum((t * n_symbols).astype(np.int64), n_symbols - 1))
+    return states, observations
+
+
+def digital_observations(n_symbols: int, steps: int) -> np.ndarray:
+    """The uniform "digital" observation sequence of §3.5: ``steps`` times in [0, 1] as symbols, shape (steps,)."""
+    t = np.linspace(0.0, 1.0, steps)
+    return np.minimum((t * n_symbols).astype(np.int64), n_symbols - 1)
+
+
+def _n_symbols_for(m: int, sizes: Sizes) -> int:
+    # a demonstration has m // 10 visits: at least two per symbol, so that every symbol is emitted
+    return max(1, min(sizes.hmm_symbols, m // 20))
+
+
+# ----------------------------------------------------------------------------------------------------------
+# cases
+# ----------------------------------------------------------------------------------------------------------
+def _read_pass_s(x: np.ndarray, repeat: int = 5) -> float:
+    """The physical floor of one pass over ``x``: the best wall time of a streaming read (``x.sum()``) [s]."""
+    best = math.inf
+    for _ in range(max(3, repeat)):
+        t0 = time.perf_counter()
+        x.sum()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _floor_note(x: np.ndarray, ours: float, floor: float, work: int) -> str:
+    n = x.shape[0]
+    return (f"floor: one read pass over the {x.nbytes / MIB:.1f} MiB input takes {floor * 1e3:.2f} ms here, ours is "
+            f"{ours / floor:.0f}x that; the recursion computes {work / n:.1f} point-to-line distances per point "
+            f"({ours / work * 1e9:.1f} ns each), so {work / n:.0f} passes of reading alone would take "
+            f"{floor * work / n * 1e3:.0f} ms")
+
+
+def _kernel_label() -> str:
+    from ..method.simplify import load_dp_kernel
+
+    return "numba kernel" if load_dp_kernel() else "NumPy path (numba not installed)"
+
+
+def _dp_rdp(sizes: Sizes, noise: float, name: str) -> list[BenchRow]:
+    from ..method.simplify import douglas_peucker, douglas_peucker_work
+
+    n, d, tol = sizes.dp_rdp_points, sizes.dims, sizes.tolerance
+    x = smooth_plus_noise(n, d, noise)
+    label = _kernel_label()  # loads the kernel (its cost is the dp-kernel case's)
+    backend = "numba" if label == "numba kernel" else "numpy"
+    ours, ours_cpu, kept = _best_of(lambda: douglas_peucker(x, tol, backend=backend), sizes.repeat)
+    t_np, c_np, kept_np = _best_of(lambda: douglas_peucker(x, tol, backend="numpy"), sizes.repeat)
+    work = douglas_peucker_work(x, tol)
+    floor = _read_pass_s(x)
+    target = 150
+    row = BenchRow(name, f"Douglas-Peucker, {n:,} x {d}, noise {noise:g}, tolerance {tol:g} ({label})", ours,
+                   ours_cpu, "rdp (not installed)", target=f"ratio >= {target}, same kept indices",
+                   note=(f"{kept.size:,} of {n:,} points kept; {label}; NumPy path {t_np:.4f} s "
+                         f"(CPU {c_np:.4f} s, same indices: {np.array_equal(kept, kept_np)}); "
+                         + _floor_note(x, ours, floor, work)))
+    version = _version("rdp")
+    if version is None:
+        return [row]
+    import rdp
+
+    # rdp evaluates one point per Python call: one run (it takes seconds to minutes)
+    ref, ref_cpu, mask = _best_of(
+        lambda: rdp.rdp(x, epsilon=tol, dist=nd_line_distance, algo="iter", return_mask=True), 1
+    )
+    row.reference, row.reference_s, row.ratio = f"rdp {version}", ref, _ratio(ref, ours)
+    row.reference_cpu_s = ref_cpu
+    same = np.array_equal(np.flatnonzero(mask), kept) and np.array_equal(kept_np, kept)
+    row.agree = "yes" if same else "NO"
+    row.met = "yes" if row.ratio >= target and row.agree == "yes" else "no"
+    row.note += f"; NumPy path {_ratio(ref, t_np):.0f}x rdp"
+    return [row]
+
+
+def case_dp_rdp(sizes: Sizes) -> list[BenchRow]:
+    """Douglas–Peucker vs rdp at 20,000 × 12 (quick: 1,000), simulator-like noise (a fifth of points kept)."""
+    return _dp_rdp(sizes, 0.001, "dp-rdp")
+
+
+def case_dp_rdp_deep(sizes: Sizes) -> list[BenchRow]:
+    """As :func:`case_dp_rdp` with noise 0.01: every point kept, the deepest recursion."""
+    return _dp_rdp(sizes, 0.01, "dp-rdp-deep")
+
+
+#: Seconds of the NumPy path and of the kernel at the dp-large sizes, by noise (for the dp-kernel case).
+_DP_LARGE_TIMES: dict[float, tuple[float, float]] = {}
+
+
+def _dp_large(sizes: Sizes, noise: float, name: str, budget: float) -> list[BenchRow]:
+    from ..method.simplify import douglas_peucker, douglas_peucker_work, max_deviation
+
+    n, d, tol = sizes.dp_large_points, sizes.dims, sizes.tolerance
+    x = smooth_plus_noise(n, d, noise)
+    label = _kernel_label()
+    backend = "numba" if label == "numba kernel" else "numpy"
+    ours, ours_cpu, kept = _best_of(lambda: douglas_peucker(x, tol, backend=backend), sizes.repeat)
+    if max_deviation(x, kept) > tol:  # pragma: no cover - would be a bug in simplify
+        raise ForceLfDError(f"{name}: a dropped point is farther than the tolerance {tol:g} from its segment")
+    ref, ref_cpu, kept_np = _best_of(lambda: douglas_peucker(x, tol, backend="numpy"), max(1, sizes.repeat - 1))
+    _DP_LARGE_TIMES[noise] = (ref_cpu, ours_cpu)
+    peak = _peak_mib(lambda: douglas_peucker(x, tol, backend=backend))
+    quarter = x[: n // 4]
+    peak_q = _peak_mib(lambda: douglas_peucker(quarter, tol, backend=backend))
+    work = douglas_peucker_work(x, tol)
+    floor = _read_pass_s(x)
+    linear = peak <= 4.5 * peak_q + 1.0
+    return [BenchRow(
+        name, f"Douglas-Peucker, {n:,} x {d}, noise {noise:g}, tolerance {tol:g} ({label})", ours, ours_cpu,
+        "NumPy path (forcelfd)", reference_s=ref, reference_cpu_s=ref_cpu, ratio=_ratio(ref, ours),
+        agree="yes" if np.array_equal(kept, kept_np) else "NO", memory_mib=peak,
+        target=f"< {budget:g} s CPU, memory linear in n",
+        met=_met_budget(ours, ours_cpu, budget, linear and np.array_equal(kept, kept_np)),
+        note=(f"{kept.size:,} of {n:,} points kept; {label}; input {x.nbytes / MIB:.0f} MiB; peak {peak:.0f} MiB "
+              f"at n, {peak_q:.0f} MiB at n/4 ({peak / max(peak_q, 1e-9):.2f}x for 4x the points; "
+              f"{peak * MIB / n:.0f} bytes per point); " + _floor_note(x, ours, floor, work)),
+    )]
+
+
+def case_dp_large(sizes: Sizes) -> list[BenchRow]:
+    """Douglas–Peucker at 1,000,000 × 12 (quick: 50,000), simulator-like noise: under 0.5 s CPU."""
+    return _dp_large(sizes, 0.001, "dp-large", 0.5)
+
+
+def case_dp_large_deep(sizes: Sizes) -> list[BenchRow]:
+    """As :func:`case_dp_large` with noise 0.01 (every point kept, the deepest recursion): under 1 s CPU."""
+    return _dp_large(sizes, 0.01, "dp-large-deep", 1.0)
+
+
+_KERNEL_PROBE = r"""
+import json, sys, time
+from forcelfd.method.simplify import load_dp_kernel
+t0 = time.perf_counter()
+import numba
+t1 = time.perf_counter()
+ok = load_dp_kernel()
+t2 = time.perf_counter()
+print(json.dumps({"import_numba": t1 - t0, "load": t2 - t1, "ok": ok}))
+"""
+
+
+def _kernel_startup(cache_dir: str | None) -> dict[str, float]:
+    """Import numba and load the kernel in a fresh interpreter (``cache_dir``: an empty numba cache: compile)."""
+    import json
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    res = subprocess.run([sys.executable, "-c", _KERNEL_PROBE], capture_output=True, text=True, env=env,
+                         timeout=600, check=False)
+    if res.returncode != 0:
+        raise ForceLfDError(f"dp-kernel: the probe failed: {res.stderr.strip().splitlines()[-1:]}")
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def case_dp_kernel(sizes: Sizes) -> list[BenchRow]:
+    """What the compiled kernel costs before its first call, against what it saves on one dp-large call.
+
+    In fresh interpreters: importing numba plus loading the kernel from numba's cache (what every new process
+    pays), and the same with an empty cache (compiling: what the first run after an install or an edit pays).
+    The saving is the NumPy path's CPU time minus the kernel's on ``dp-large`` (measured by that case in the
+    same run, or here).  Installing numba and llvmlite with pip took 5.9 s on this machine (README).
+    """
+    import tempfile
+
+    from ..method.simplify import douglas_peucker, dp_backends
+
+    if "numba" not in dp_backends():
+        return [BenchRow("dp-kernel", "numba import + kernel load in a fresh process", math.nan, math.nan,
+                         "numba (not installed)", target="load < the saving of one dp-large call",
+                         note="numba is not installed: douglas_peucker runs the NumPy path")]
+    if 0.001 not in _DP_LARGE_TIMES:
+        x = smooth_plus_noise(sizes.dp_large_points, sizes.dims, 0.001)
+        _, c_np, _ = _best_of(lambda: douglas_peucker(x, sizes.tolerance, backend="numpy"), 1)
+        _, c_nb, _ = _best_of(lambda: douglas_peucker(x, sizes.tolerance, backend="numba"), 2)
+        _DP_LARGE_TIMES[0.001] = (c_np, c_nb)
+    c_np, c_nb = _DP_LARGE_TIMES[0.001]
+    saving = c_np - c_nb
+    probes = [_kernel_startup(None) for _ in range(1 if sizes.quick else 1 + sizes.repeat)]
+    warm = min(probes[-max(1, len(probes) - 1):], key=lambda r: r["load"])  # the first one may fill the cache
+    if sizes.quick:  # compiling takes seconds: measured at the full sizes only
+        cold = {"import_numba": math.nan, "load": math.nan}
+    else:
+        with tempfile.TemporaryDirectory(prefix="forcelfd-numba-") as tmp:
+            cold = _kernel_startup(tmp)
+    ours = warm["import_numba"] + warm["load"]
+    compile_s = cold["import_numba"] + cold["load"]
+    return [BenchRow(
+        "dp-kernel", f"numba import + kernel load (warm cache) in a fresh process, vs the saving on dp-large "
+                     f"({sizes.dp_large_points:,} x {sizes.dims})", ours, math.nan,
+        "saving on one dp-large call", reference_s=saving, reference_cpu_s=math.nan, ratio=_ratio(saving, ours),
+        target="load < the saving of one dp-large call", met="yes" if ours < saving else "no",
+        note=(f"import numba {warm['import_numba']:.2f} s + load {warm['load']:.2f} s (warm cache); with an empty "
+              f"cache (compiling) {compile_s:.2f} s ({cold['load']:.2f} s compile); saving = NumPy path "
+              f"{c_np:.2f} s - kernel {c_nb:.2f} s CPU; auto uses the kernel from "
+              f"{_dp_min_points():,} points or once loaded; pip install numba+llvmlite: 5.9 s here (README)"),
+    )]
+
+
+def _dp_min_points() -> int:
+    from ..method.simplify import DP_KERNEL_MIN_POINTS
+
+    return DP_KERNEL_MIN_POINTS
+
+
+def case_hmm_hmmlearn(sizes: Sizes) -> list[BenchRow]:
+    """Viterbi on a paper-like model of 2,000 states × 1,000 steps (quick: 200 × 200) vs hmmlearn's decode.
+
+    Two rows: ours with the sparse model (what :func:`forcelfd.method.hmm.estimate` picks above ``SPARSE_THRESHOLD``)
+    and ours with dense ndarrays (what it picks below), both against the same hmmlearn run.
+    """
+    from ..method.hmm import estimate, log_likelihood_of_path, viterbi
+
+    m, steps = sizes.hmm_states, sizes.hmm_steps
+    n_symbols = _n_symbols_for(m, sizes)
+    obs = digital_observations(n_symbols, steps)
+    states, observations = paper_like_demos(m, n_symbols)
+    pi, A, B = estimate(states, observations, m, n_symbols, 1 / m, 0.0, sparse=True)
+    A_dense, B_dense = A.toarray(), B.toarray()
+    t_sp, c_sp, (lp_sp, path_sp) = _best_of(lambda: viterbi(obs, pi, A, B), sizes.repeat)
+    t_de, c_de, (lp_de, path_de) = _best_of(lambda: viterbi(obs, pi, A_dense, B_dense), sizes.repeat)
+    desc = f"Viterbi, {m:,} states x {steps:,} steps, paper-like model, pseudo-count 1/m"
+    target = "ratio >= 100, same path and log-probability"
+    rows = [
+        BenchRow("hmm-hmmlearn", desc + " (sparse)", t_sp, c_sp, "hmmlearn (not installed)", target=target),
+        BenchRow("hmm-hmmlearn-dense", desc + " (dense)", t_de, c_de, "hmmlearn (not installed)", target=target),
+    ]
+    from ..method.hmm import SPARSE_THRESHOLD
+
+    auto = "sparse" if m > SPARSE_THRESHOLD else "dense"
+    base_note = (f"estimate(sparse=None) picks {auto} at {m:,} states; log-prob sparse {lp_sp:.12g}, "
+                 f"dense {lp_de:.12g}; sparse and dense paths equal: {np.array_equal(path_sp, path_de)}")
+    for r in rows:
+        r.note = base_note
+    version = _version("hmmlearn")
+    if version is None:
+        return rows
+    from hmmlearn.hmm import CategoricalHMM
+
+    ref_model = CategoricalHMM(n_components=m, n_features=n_symbols, init_params="", params="")
+    ref_model.startprob_, ref_model.transmat_, ref_model.emissionprob_ = pi, A_dense, B_dense
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t_ref, c_ref, (lp_ref, path_ref) = _best_of(
+            lambda: ref_model.decode(obs.reshape(-1, 1), algorithm="viterbi"), 1
+        )
+    for r, lp, path in ((rows[0], lp_sp, path_sp), (rows[1], lp_de, path_de)):
+        same_lp = math.isclose(lp, lp_ref, rel_tol=1e-10, abs_tol=1e-10)
+        if np.array_equal(path, path_ref) and same_lp:
+            r.agree = "yes"
+        elif same_lp and math.isclose(log_likelihood_of_path(obs, path_ref, pi, A, B), lp, rel_tol=1e-10):
+            r.agree = "yes (tie)"  # an equally probable path: hmmlearn breaks ties differently
+        else:
+            r.agree = "NO"
+        r.reference, r.reference_s, r.ratio = f"hmmlearn {version}", t_ref, _ratio(t_ref, r.ours_s)
+        r.reference_cpu_s = c_ref
+        r.met = "no" if r.ratio < 100 or r.agree == "NO" else "yes" if r.agree == "yes" else "yes (ties)"
+        r.note += f"; hmmlearn {lp_ref:.12g} (|diff| {abs(lp - lp_ref):.2g})"
+        if r.agree == "yes (tie)":
+            r.note += (f"; the paths differ at {int(np.count_nonzero(path != path_ref))} of {steps} steps between "
+                       "equally probable states (ours breaks ties to the smallest index, hmmlearn to the largest)")
+    return rows
+
+
+def case_hmm_large(sizes: Sizes) -> list[BenchRow]:
+    """Estimate (counting, sparse) and Viterbi at 1,000,000 states × 1,000 steps (quick: 20,000 states).
+
+    Every state emits only the few time symbols it was seen with; transitions carry the uniform pseudo-count
+    1/m as a rank-one term.  Budget: 10 s and 2 GB for estimation plus decoding.
+    """
+    from ..method.hmm import estimate, viterbi
+
+    m, steps = sizes.hmm_large_states, sizes.hmm_steps
+    n_symbols = _n_symbols_for(m, sizes)
+    obs = digital_observations(n_symbols, steps)
+    states, observations = paper_like_demos(m, n_symbols)
+    n_samples = sum(map(len, states))
+
+    def run() -> tuple[Any, ...]:
+        t0 = time.perf_counter()
+        model = estimate(states, observations, m, n_symbols, 1 / m, 0.0)
+        t1 = time.perf_counter()
+        lp, path = viterbi(obs, *model)
+        return t1 - t0, time.perf_counter() - t1, model, lp, path
+
+    ours, ours_cpu, (t_est, t_vit, (_, A, B), lp, _) = _best_of(run, sizes.repeat)
+    del A, B
+    peak = _peak_mib(run)
+    budget = 10.0
+    return [BenchRow(
+        "hmm-large", f"estimate + Viterbi, {m:,} states x {steps:,} steps (30 demos, {n_samples:,} samples)",
+        ours, ours_cpu, f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget,
+        ratio=_ratio(budget, ours), memory_mib=peak,
+        target="< 10 s and < 2 GB", met=_met_budget(ours, ours_cpu, budget, peak < 2048),
+        note=f"estimate {t_est:.2f} s, Viterbi {t_vit:.2f} s; log-prob {lp:.12g}; sparse model chosen by size",
+    )]
+
+
+def case_end_to_end(sizes: Sizes) -> list[BenchRow]:
+    """1,000 simulated demonstrations (100 users × 10 trials; quick: 20) fitted with the paper's §3.4
+    configuration (12-D, tolerance 0.005) and one trajectory generated (§3.5 digital sequence); budget 30 s.
+
+    The simulation is not timed against the budget; its time is in the note.  When the model is small enough
+    for both HMM back-ends (≤ 5000 states), the automatically chosen one is checked against the other.
+    """
+    from ..data.simulate import simulate_dataset
+    from ..evaluation.experiments import EXPERIMENTS
+    from ..method.pipeline import ForceLfD
+
+    w0 = time.perf_counter()
+    demos, _ = simulate_dataset(seed=0, n_users=sizes.e2e_users, n_trials=sizes.e2e_trials)
+    t_sim = time.perf_counter() - w0
+    cfg = EXPERIMENTS["3.4"].config
+
+    def run() -> tuple[ForceLfD, Any]:
+        model = ForceLfD(cfg).fit(demos)
+        return model, model.generate()
+
+    ours, ours_cpu, (model, traj) = _best_of(run, min(2, sizes.repeat))
+    m = model.n_states_
+    backend = type(model.transmat_).__name__
+    agree = "-"
+    if m <= 5000:
+        from ..method.hmm import SPARSE_THRESHOLD
+
+        other = ForceLfD(cfg.replace(sparse=m <= SPARSE_THRESHOLD)).fit(demos).generate()
+        same = (np.array_equal(other["state"].to_numpy(), traj["state"].to_numpy())
+                and math.isclose(other.attrs["log_prob"], traj.attrs["log_prob"], rel_tol=1e-12))
+        agree = "yes" if same else "NO"
+    budget = 30.0
+    return [BenchRow(
+        "end-to-end", f"fit {len(demos):,} simulated demonstrations (§3.4, 12-D) + generate one trajectory",
+        ours, ours_cpu, f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget,
+        ratio=_ratio(budget, ours), agree=agree,
+        target="< 30 s", met=_met_budget(ours, ours_cpu, budget),
+        note=(f"simulating them took {t_sim:.1f} s (not counted); {m:,} states, {model.n_time_groups_} time "
+              f"groups, HMM matrices {backend} (chosen by size); {len(traj)} points generated"
+              + ("; agree = same path and log-probability as the other back-end" if agree != "-" else "")),
+    )]
+
+
+def _tree_cpu_s() -> float:
+    """CPU seconds of this process, its reaped children and its live descendants (Linux ``/proc``; joblib's
+    worker processes outlive a call, so their time is read from ``/proc/<pid>/stat``)."""
+    import resource
+
+    own = time.process_time()
+    reaped = resource.getrusage(resource.RUSAGE_CHILDREN)
+    total = own + reaped.ru_utime + reaped.ru_stime
+    try:
+        tick = os.sysconf("SC_CLK_TCK")
+        parent: dict[int, int] = {}
+        cpu: dict[int, float] = {}
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            parent[int(entry)] = int(fields[1])
+            cpu[int(entry)] = (int(fields[11]) + int(fields[12])) / tick
+        me = os.getpid()
+        for pid in cpu:
+            p, seen = parent.get(pid), 0
+            while p is not None and p not in (me, 0, 1) and seen < 64:
+                p, seen = parent.get(p), seen + 1
+            if p == me and pid != me:
+                total += cpu[pid]
+    except (OSError, ValueError, IndexError):
+        pass
+    return total
+
+
+def _timed_tree(fn: Callable[[], Any]) -> tuple[float, float, Any]:
+    w0, c0 = time.perf_counter(), _tree_cpu_s()
+    out = fn()
+    return time.perf_counter() - w0, _tree_cpu_s() - c0, out
+
+
+def _numbers(folds) -> Any:
+    """The folds table without its timing columns (what must not depend on the number of workers)."""
+    return folds.drop(columns=[c for c in folds.columns if c.endswith("_seconds")]).reset_index(drop=True)
+
+
+def case_benchmark_grid(sizes: Sizes) -> list[BenchRow]:
+    """``forcelfd benchmark``'s full grid with 2 workers against the same grid with 1, bit-identical numbers.
+
+    :func:`forcelfd.evaluation.benchmark.run_benchmark` with every
+    dataset (``paper``, ``timing``, ``two-routes``, the 30
+    LASA shapes), every learner, splits ``paper``, ``loo``, ``louo``, given ``start`` (quick: ``paper`` only,
+    split ``paper``).  The datasets are loaded once beforehand (timed separately, in the note).  CPU time
+    includes the worker processes.
+    """
+    from ..evaluation.benchmark import DATASETS, load_dataset, run_benchmark
+
+    names = DATASETS if not sizes.quick else ("paper",)
+    splits = ("paper", "loo", "louo") if not sizes.quick else ("paper",)
+    w0 = time.perf_counter()
+    data = {name: load_dataset(name) for name in names}
+    t_load = time.perf_counter() - w0
+
+    def grid(jobs: int):
+        return run_benchmark(data, given=("start",), splits=splits, n_jobs=jobs)
+
+    ref, ref_cpu, serial = _timed_tree(lambda: grid(1))
+    ours, ours_cpu, parallel = _timed_tree(lambda: grid(2))
+    same = _numbers(serial).equals(_numbers(parallel))
+    budget = 180.0
+    n_err = int((parallel["error"].fillna("").astype(str) != "").sum())
+    return [BenchRow(
+        "benchmark-grid", f"forcelfd benchmark: {', '.join(names)} x {', '.join(splits)} x every learner, given "
+                          f"start, n_jobs=2 ({len(parallel):,} folds)",
+        ours, ours_cpu, "same grid, n_jobs=1", reference_s=ref, reference_cpu_s=ref_cpu, ratio=_ratio(ref, ours),
+        agree="yes" if same else "NO", target=f"< {budget:g} s with 2 workers, numbers bit-identical to 1 worker",
+        met="no" if not same else ("yes" if ours < budget else "no"),
+        note=(f"loading the datasets {t_load:.1f} s (not counted); {n_err} failed folds; every column but "
+              f"fit/generate seconds compared bit for bit (DataFrame.equals); CPU includes the worker processes; "
+              f"2-worker efficiency {_ratio(ref, ours) / 2:.0%}"),
+    )]
+
+
+#: Explorer updates timed by :func:`case_explorer_update`: one control changed at a time, each a new state.
+EXPLORER_UPDATES: tuple[dict[str, Any], ...] = (
+    {"tolerance": 0.004}, {"tolerance": 0.006}, {"test": 3}, {"learner": "hmm-paper"}, {"learner": "promp"},
+    {"learner": "mean"}, {"given": "none"}, {"learner": "gmr"}, {"learner": "hmm"}, {"tolerance": 0.005},
+)
+
+
+def case_explorer_update(sizes: Sizes) -> list[BenchRow]:
+    """One update of the explorer (``forcelfd.explorer.explore.Explorer.update``) on the embedded dataset: < 300 ms.
+
+    After a first (cold) update that loads and preprocesses the dataset, the updates of
+    :data:`EXPLORER_UPDATES` are timed one by one, each a state not computed before (one fit, one generation,
+    the metrics and the key-point counts); ours is the slowest, the note has the median.  The figure is not
+    drawn.  When ``forcelfd.explorer.explore`` does not exist the row says so.
+    """
+    import importlib.util
+
+    budget = 0.3
+    target = f"< {budget * 1e3:.0f} ms per update"
+    if importlib.util.find_spec("forcelfd.explorer.explore") is None:
+        return [BenchRow("explorer-update", "explorer update on the embedded dataset", math.nan, math.nan,
+                         "forcelfd.explorer.explore (not present)", target=target,
+                         note="hook: forcelfd/explorer/explore.py is not there yet; this case times Explorer.update")]
+    from ..explorer.explore import Explorer
+
+    ex = Explorer()
+    w0 = time.perf_counter()
+    ex.update()
+    cold = time.perf_counter() - w0
+    updates = EXPLORER_UPDATES[:3] if sizes.quick else EXPLORER_UPDATES
+    times: list[tuple[float, float, str]] = []
+    for change in updates:
+        w, c, result = _timed_tree(lambda change=change: ex.update(**change))
+        label = ", ".join(f"{k}={v}" for k, v in change.items())
+        times.append((w, c, label + (" (cached)" if getattr(result, "cached", False) else "")))
+    worst = max(times)
+    med = float(np.median([t[0] for t in times]))
+    return [BenchRow(
+        "explorer-update", f"Explorer.update on the embedded dataset, {len(times)} updates one control at a time",
+        worst[0], worst[1], f"target {budget * 1e3:.0f} ms", reference_s=budget, reference_cpu_s=budget,
+        ratio=_ratio(budget, worst[0]), target=target, met=_met_budget(worst[0], worst[1], budget),
+        note=(f"slowest: {worst[2]} ({worst[0] * 1e3:.0f} ms); median {med * 1e3:.0f} ms; first update (loads "
+              f"and preprocesses the dataset) {cold:.2f} s; "
+              + "; ".join(f"{lab} {w * 1e3:.0f} ms" for w, _, lab in times)),
+    )]
+
+
+def _subprocess_tree(args: Sequence[str], cwd: str | os.PathLike[str], env: dict[str, str] | None = None
+                     ) -> tuple[float, float, Any]:
+    """Run a command; (wall seconds, CPU seconds of it and its descendants, the completed process)."""
+    import subprocess
+
+    return _timed_tree(lambda: subprocess.run(list(args), cwd=cwd, env=env, capture_output=True, text=True))
+
+
+def _fresh_env() -> dict[str, str]:
+    """This process's environment without the test suite's variables (``FORCELFD_QUICK*``, ``PYTEST_*``), so a
+    command timed from inside pytest runs as a user's would (full notebooks, no worker folders)."""
+    return {k: v for k, v in os.environ.items() if not k.startswith(("FORCELFD_QUICK", "PYTEST_"))}
+
+
+def _tail(text: str, lines: int = 3) -> str:
+    return " | ".join(line.strip() for line in text.strip().splitlines()[-lines:])
+
+
+def case_reproduce(sizes: Sizes) -> list[BenchRow]:
+    """``forcelfd reproduce`` of every notebook in full, two at a time: < 4 min on the 2-core machine.
+
+    Run as ``forcelfd reproduce --check --jobs 2`` in a fresh process: the same notebooks and computations as
+    ``forcelfd reproduce``, into a temporary folder (the repository is not written), plus the comparison of
+    the fresh records with ``results/`` (agree = the check passed).  Quick: notebook 05 only.
+    """
+    import sys
+    import tempfile
+
+    from ..core.paths import repo_root
+
+    budget = 240.0
+    only = ["--only", "05"] if sizes.quick else []
+    with tempfile.TemporaryDirectory(prefix="forcelfd-bench-reproduce-") as tmp:
+        wall, cpu, proc = _subprocess_tree(
+            [sys.executable, "-m", "forcelfd", "reproduce", "--check", "--jobs", "2", "--no-progress", "--out",
+             str(Path(tmp) / "out"), *only], cwd=repo_root(), env=_fresh_env())
+    per_nb = [line for line in proc.stdout.splitlines() if line.endswith(" s") and ".ipynb: " in line]
+    slowest = sorted(per_nb, key=lambda line: -float(line.rsplit(": ", 1)[1][:-2]))[:3]
+    ok = proc.returncode == 0
+    return [BenchRow(
+        "reproduce", f"forcelfd reproduce --check --jobs 2: {len(per_nb)} notebook{'s' * (len(per_nb) != 1)} in full "
+                     "(a fresh process; the repository is not written)",
+        wall, cpu, f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget, ratio=_ratio(budget, wall),
+        agree="yes" if ok else "NO", target=f"< {budget:g} s (every notebook, the benchmark included)",
+        met="yes" if ok and wall < budget else "no",  # a two-core budget: wall-clock time only
+        note=(f"exit status {proc.returncode}; agree = every full-run claim held and every record equals "
+              f"results/; CPU includes the kernels and their workers; slowest: {'; '.join(slowest) or '-'}"
+              + ("" if ok else f"; stderr: {_tail(proc.stderr)}")),
+    )]
+
+
+def case_test_suite(sizes: Sizes) -> list[BenchRow]:
+    """The README's test command (:data:`TEST_COMMAND`) in a fresh process: < 3 min on the 2-core machine.
+
+    Not run at the quick sizes (the suite's own tests would run it recursively); the row says so.
+    """
+    import sys
+
+    from ..core.paths import repo_root
+
+    budget = 180.0
+    target = f"< {budget:g} s on 2 cores"
+    if sizes.quick:
+        return [BenchRow("test-suite", "the README's test command", math.nan, math.nan,
+                         f"target {budget:g} s (not run at quick sizes)", target=target,
+                         note="not run at the quick sizes (the test suite itself runs them)")]
+    wall, cpu, proc = _subprocess_tree([sys.executable, *TEST_COMMAND[1:], "-q", "-p", "no:cacheprovider"],
+                                       cwd=repo_root(), env=_fresh_env())
+    ok = proc.returncode == 0
+    summary = next((line.strip("= ") for line in reversed(proc.stdout.splitlines()) if " in " in line
+                    and ("passed" in line or "failed" in line)), "no summary line")
+    return [BenchRow(
+        "test-suite", f"the README's test command ({' '.join(TEST_COMMAND)}), a fresh process",
+        wall, cpu, f"target {budget:g} s", reference_s=budget, reference_cpu_s=budget, ratio=_ratio(budget, wall),
+        agree="yes" if ok else "NO", target=target, met="yes" if ok and wall < budget else "no",
+        note=f"{summary}; {os.cpu_count()} cores; CPU includes the xdist workers, kernels and subprocesses",
+    )]
+
+
+CASES: dict[str, Callable[[Sizes], list[BenchRow]]] = {
+    "dp-rdp": case_dp_rdp,
+    "dp-rdp-deep": case_dp_rdp_deep,
+    "dp-large": case_dp_large,
+    "dp-large-deep": case_dp_large_deep,
+    "dp-kernel": case_dp_kernel,
+    "hmm-hmmlearn": case_hmm_hmmlearn,
+    "hmm-large": case_hmm_large,
+    "end-to-end": case_end_to_end,
+    "benchmark-grid": case_benchmark_grid,
+    "explorer-update": case_explorer_update,
+    "reproduce": case_reproduce,
+    "test-suite": case_test_suite,
+}
+
+
+def select_cases(only: str | Sequence[str] | None) -> list[str]:
+    """Case names matching ``only``: names or prefixes (``"dp"`` → every ``dp-*`` case), comma-separated.
+
+    Raises
+    ------
+    ForceLfDError
+        If a pattern matches no case.
+    """
+    if only is None:
+        return list(CASES)
+    items = [only] if isinstance(only, str) else list(only)
+    patterns = [part.strip() for item in items for part in str(item).split(",") if part.strip()]
+    chosen: list[str] = []
+    for p in patterns:
+        hits = [c for c in CASES if c == p] or [c for c in CASES if c.startswith(p)]
+        if not hits:
+            raise ForceLfDError(f"bench: no case matches {p!r}; cases are {', '.join(CASES)}")
+        chosen += [c for c in hits if c not in chosen]
+    if not chosen:
+        raise ForceLfDError(f"bench: --only names no case; cases are {', '.join(CASES)}")
+    return chosen
+
+
+def run_suite(quick: bool = False, only: str | Sequence[str] | None = None,
+              progress: Callable[[str], None] | None = None) -> list[BenchRow]:
+    """Run the benchmark cases and return their rows.
+
+    Parameters
+    ----------
+    quick : bool
+        Small sizes for CI (a few seconds in all) instead of the issue's.
+    only : str or sequence of str, optional
+        Case names or prefixes (see :func:`select_cases`); default all.
+    progress : callable, optional
+        Called with each case name before it runs.
+
+    Returns
+    -------
+    list of BenchRow
+    """
+    sizes = QUICK if quick else FULL
+    rows: list[BenchRow] = []
+    for name in select_cases(only):
+        if progress is not None:
+            progress(name)
+        rows.extend(CASES[name](sizes))
+    if quick:  # the targets are for the full sizes: judged there only
+        for r in rows:
+            r.met, r.sizes = "", "quick"
+    return rows
+
+
+#: The line under a quick-size table.
+QUICK_NOTE = ("quick sizes: ratios are shown next to the targets for information only; every target is judged "
+              "only at the full sizes (forcelfd bench without --quick), so every 'met' cell is blank")
+
+
+def _fmt_s(v: float) -> str:
+    return "-" if not math.isfinite(v) else f"{v:.3f}" if v < 100 else f"{v:.1f}"
+
+
+def format_table(rows: Sequence[BenchRow], markdown: bool = False) -> str:
+    """The rows as a text (or Markdown) table.
+
+    Columns: case, ours [s] (wall), ours CPU [s], reference, reference [s], ratio (wall), CPU ratio (references
+    with a CPU time only), agree, memory [MiB], target, met; at quick sizes a last line (:data:`QUICK_NOTE`) says
+    that the targets are judged only at the full sizes.
+    """
+    head = ["case", "ours [s]", "ours CPU [s]", "reference", "reference [s]", "ratio", "CPU ratio", "agree",
+            "memory [MiB]", "target", "met"]
+    body = [[r.case, _fmt_s(r.ours_s), _fmt_s(r.ours_cpu_s), r.reference, _fmt_s(r.reference_s),
+             "-" if not math.isfinite(r.ratio) else f"{r.ratio:.1f}x",
+             "-" if not math.isfinite(_ratio(r.reference_cpu_s, r.ours_cpu_s))
+             else f"{_ratio(r.reference_cpu_s, r.ours_cpu_s):.1f}x",
+             r.agree, "-" if not math.isfinite(r.memory_mib) else f"{r.memory_mib:.0f}", r.target, r.met]
+            for r in rows]
+    footer = [QUICK_NOTE] if any(r.sizes == "quick" for r in rows) else []
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+        lines += ["| " + " | ".join(b) + " |" for b in body]
+        return "\n".join(lines + ([""] + footer if footer else []))
+    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(head)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True)).rstrip()]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths, strict=True)).rstrip() for b in body]
+    return "\n".join(lines + footer)
+
+
+def rows_to_frame(rows: Sequence[BenchRow]):
+    """The rows as a :class:`pandas.DataFrame` (one column per :class:`BenchRow` field)."""
+    import pandas as pd
+
+    return pd.DataFrame([asdict(r) for r in rows])
+
+
+def read_rows(path: str | os.PathLike[str]) -> list[BenchRow]:
+    """The rows of a CSV written by ``forcelfd bench --out`` (e.g. to regenerate the README's table from it)."""
+    import pandas as pd
+
+    df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    text = {"case", "description", "reference", "agree", "target", "met", "note", "sizes"}
+    rows = []
+    for rec in df.to_dict("records"):
+        kw = {k: ("" if pd.isna(v) else str(v)) if k in text else float(v) for k, v in rec.items()
+              if k in BenchRow.__dataclass_fields__}
+        rows.append(BenchRow(**kw))
+    return rows
+
+
+def suite_record(rows: Sequence[BenchRow], info: dict[str, str], wall_s: float) -> dict:
+    """A full suite's rows as the committed record ``results/bench.json`` (``forcelfd bench --record``), from
+    which README.md's performance table is generated (:mod:`forcelfd.tooling.readme`).
+
+    Raises
+    ------
+    ForceLfDError
+        For rows of the quick sizes (the targets are judged at the full sizes only).
+    """
+    if any(r.sizes != "full" for r in rows):
+        raise ForceLfDError("bench: only a full-size suite is recorded (run without --quick)")
+    return {"date": time.strftime("%Y-%m-%d"), "machine": dict(info), "suite_wall_s": float(wall_s),
+            "rows": [asdict(r) for r in rows]}
+
+
+def record_markdown(record: dict) -> str:
+    """README.md's performance table from a :func:`suite_record`: the machine, the table, and one line per case
+    (what it measured and the details)."""
+    rows = [BenchRow(**{k: v for k, v in r.items() if k in BenchRow.__dataclass_fields__}) for r in record["rows"]]
+    machine = "; ".join(f"{k} {v}" for k, v in record["machine"].items())
+    lines = [f"Measured by `forcelfd bench --record` on {record['date']} ({machine}); the suite took "
+             f"{record['suite_wall_s']:.0f} s.", "", format_table(rows, markdown=True), ""]
+    lines += [f"- `{r.case}`: {r.description}; {r.note}" for r in rows]
+    lines += ["", "Generated from `results/bench.json`; ratio = reference [s] / ours [s] (> 1: ours faster, or "
+              "within the target's budget)."]
+    return "\n".join(lines)
