@@ -18,7 +18,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from forcelfd.tooling import readme  # noqa: E402
-from forcelfd.tooling.reproduce import numerics_environment, pinned_numerics, same_picture, update_figures  # noqa: E402
+from forcelfd.tooling.reproduce import (  # noqa: E402
+    keep_unchanged_figures,
+    numerics_environment,
+    pinned_numerics,
+    same_picture,
+)
 
 
 def _record(folder, stem, value):
@@ -53,22 +58,34 @@ def _save(folder, name, y, dpi=60):
     return paths
 
 
-def test_update_figures_replaces_a_figure_only_when_its_picture_changes(tmp_path):
-    committed, staged = tmp_path / "figures", tmp_path / "staged"
-    _save(committed, "same", [0, 1, 0])
-    _save(committed, "moved", [0, 1, 0])
-    before = {p.name: p.read_bytes() for p in committed.iterdir()}
-    _save(staged, "same", [0, 1 + 1e-13, 0])  # last bits: the SVG text may differ, the picture does not
-    _save(staged, "moved", [0, 2, 0])
-    _save(staged, "new", [1, 0, 1])
-    assert same_picture(staged / "same.png", committed / "same.png")
-    assert not same_picture(staged / "moved.png", committed / "moved.png")
-    written = update_figures(staged, committed)
-    assert sorted(p.name for p in written) == ["moved.png", "moved.svg", "new.png", "new.svg"]
-    assert (committed / "same.png").read_bytes() == before["same.png"]
-    assert (committed / "same.svg").read_bytes() == before["same.svg"]
-    assert (committed / "moved.png").read_bytes() != before["moved.png"]
-    assert not staged.exists()
+def test_a_rerun_keeps_a_figure_whose_picture_did_not_change(tmp_path):
+    figures = tmp_path / "figures"
+    _save(figures, "same", [0, 1, 0])
+    _save(figures, "moved", [0, 1, 0])
+    before = {p.name: p.read_bytes() for p in figures.iterdir()}
+    with keep_unchanged_figures(figures) as restored:
+        _save(figures, "same", [0, 1 + 1e-13, 0])  # last bits: the SVG text may differ, the picture does not
+        (figures / "same.svg").write_bytes(before["same.svg"] + b"<!-- another last bit -->")
+        _save(figures, "moved", [0, 2, 0])
+        _save(figures, "new", [1, 0, 1])
+    assert (figures / "same.png").read_bytes() == before["same.png"]
+    assert (figures / "same.svg").read_bytes() == before["same.svg"]
+    assert "same.svg" in [p.name for p in restored] and "moved.png" not in [p.name for p in restored]
+    assert (figures / "moved.png").read_bytes() != before["moved.png"]  # a changed picture stays as written
+    assert (figures / "new.png").is_file()
+
+
+def test_figures_are_restored_after_a_failure_too(tmp_path):
+    figures = tmp_path / "figures"
+    _save(figures, "f", [0, 1, 0])
+    before = (figures / "f.svg").read_bytes()
+    try:
+        with keep_unchanged_figures(figures):
+            (figures / "f.svg").write_bytes(before + b" ")
+            raise RuntimeError("a notebook failed")
+    except RuntimeError:
+        pass
+    assert (figures / "f.svg").read_bytes() == before
 
 
 def test_same_picture_is_false_for_another_size_or_an_unreadable_file(tmp_path):

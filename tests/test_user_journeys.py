@@ -48,7 +48,8 @@ def model_file(tmp_path_factory):
 
 
 def test_train_and_evaluate_without_torque_learn_the_magnitudes_present(tmp_path, capsys):
-    """Torque is optional in the format, but the default configuration asked for it: train failed (exit 2)."""
+    """Torque is optional in the format, but the default configuration asked for it: train failed (exit 2).
+    Force is optional too: a tracker alone learns position and velocity."""
     folder = _dataset(tmp_path / "data", lambda s: _drop(s, ("tx", "ty", "tz")))
     model = tmp_path / "m.npz"
     assert main(["train", str(folder), "--out", str(model)]) == 0
@@ -57,20 +58,25 @@ def test_train_and_evaluate_without_torque_learn_the_magnitudes_present(tmp_path
     out = tmp_path / "r.csv"
     assert main(["evaluate", str(folder), "--protocol", "loo", "--methods", "mean", "hmm", "--out", str(out)]) == 0
     assert set(pd.read_csv(out)["method"]) == {"mean", "hmm"}
-    # an explicit configuration is used as given, and the error says how to choose
+    # a configuration file changes only what it names: without "magnitudes" the data's magnitudes are learned
     cfg = tmp_path / "c.json"
     cfg.write_text(json.dumps({"tolerance": 0.005}))
     capsys.readouterr()
+    assert main(["train", str(folder), "--config", str(cfg), "--out", str(model)]) == 0
+    assert "no torque" in capsys.readouterr().err
+    # magnitudes the file names are used as given, and the error says how to choose, in JSON
+    cfg.write_text(json.dumps({"magnitudes": ["position", "velocity", "force", "torque"]}))
     assert main(["train", str(folder), "--config", str(cfg), "--out", str(model)]) == 2
     assert "has no torque data" in _error(capsys)
     # torque that only some trials have is still an error naming the trial that lacks it
     (folder / "user01_trial1.csv").write_text(synthetic_csv(seed=0))
     assert main(["train", str(folder), "--out", str(model)]) == 2
     assert "user01_trial2.csv: lacks column(s) tx, ty, tz" in _error(capsys)
-    # and data without force stay an error (nothing to crop to; the defaults are motion + interaction)
+    # data without force learn position and velocity, uncropped (a tracker alone)
     no_force = _dataset(tmp_path / "tracker_only", lambda s: _drop(s, ("fx", "fy", "fz", "tx", "ty", "tz")))
-    assert main(["train", str(no_force), "--out", str(model)]) == 2
-    assert "has no force data" in _error(capsys)
+    assert main(["train", str(no_force), "--out", str(model)]) == 0
+    assert "no force or torque" in capsys.readouterr().err
+    assert ForceLfD.load(model).columns_ == ("x", "y", "z", "vx", "vy", "vz")
 
 
 def test_dense_reference_csv_keeps_full_precision(model_file, tmp_path):

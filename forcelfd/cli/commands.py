@@ -39,22 +39,15 @@ def _load(data_dir: str | None, skip_bad: bool = False):
             print(f"forcelfd: skipped {path}: {_one_line(_without_prefix(why, path))}", file=sys.stderr)
 
 
-def _fit_magnitudes(cfg, demos, explicit: bool):
-    """Without ``--config``, learn without torque when the (preprocessed) demonstrations have force but no torque.
+def _fit_to_data(cfg, demos, named):
+    """The configuration adapted to the data where the user chose nothing (:func:`forcelfd.method.presets.fit_to_data`:
+    magnitudes no trial has are dropped, windows in samples follow the sampling rate), each change said on stderr."""
+    from ..method.presets import fit_to_data
 
-    A force-only sensor export is valid input, so the defaults (all four magnitudes) drop torque when *no*
-    demonstration has it, with a note.  Torque that only some trials have stays, and fitting then names the
-    trial that lacks it.  Data without force stay an error: without force there is no contact segment to crop
-    to, and the defaults are the paper's motion + interaction model.  An explicit configuration is used as given.
-    """
-    if explicit or "torque" not in cfg.magnitudes or any(d.axes("torque") for d in demos):
-        return cfg
-    if "force" in cfg.magnitudes and not all(d.axes("force") for d in demos):
-        return cfg
-    kept = tuple(m for m in cfg.magnitudes if m != "torque")
-    print(f"forcelfd: note: the data have no torque; learning {', '.join(kept)} "
-          "(set \"magnitudes\" in a --config file to choose)", file=sys.stderr)
-    return cfg.replace(magnitudes=kept)
+    cfg, notes = fit_to_data(cfg, demos, named)
+    for note in notes:
+        print(f"forcelfd: note: {note}", file=sys.stderr)
+    return cfg
 
 
 def _preprocess_all(model, demos, skip_bad: bool):
@@ -206,37 +199,35 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-def _base_config(path: str | None):
-    """The configuration file's, or the paper's §3.4 configuration (the presets' base) without one."""
-    from ..method.pipeline import PipelineConfig
-    from ..method.presets import EXPERIMENTS
+def _config(args):
+    """The configuration a command uses, the variant applied and the keys the ``--config`` file names.
 
-    return PipelineConfig.from_json(path) if path else EXPERIMENTS["3.4"].config
-
-
-def _variant(cfg, variant: str | None, explicit_config: bool):
-    """Apply a named preset (:data:`forcelfd.method.presets.VARIANTS`) on top of ``cfg``; returns (config, name).
-
-    ``variant`` None means :data:`forcelfd.method.presets.DEFAULT_VARIANT` (``"hmm"``, the variant that leave-one-out
-    evaluation found best, notebook 12) without ``--config``, and the configuration as given with it (name None).
+    The paper's §3.4 configuration with ``--variant`` (default :data:`forcelfd.method.presets.DEFAULT_VARIANT`,
+    ``hmm``, the variant leave-one-out evaluation found best, notebook 12) applied; a ``--config`` file then
+    changes only the keys it names (:func:`forcelfd.method.config.read_config`), and a ``--variant`` given as
+    well is applied last (its keys win over the file's, as before).
     """
-    from ..method.presets import DEFAULT_VARIANT, preset
+    from ..method.config import read_config
+    from ..method.presets import DEFAULT_VARIANT, EXPERIMENTS, preset
 
-    if variant is None:
-        if explicit_config:
-            return cfg, None
-        variant = DEFAULT_VARIANT
-    return preset(variant, cfg), variant
+    variant = args.variant or DEFAULT_VARIANT
+    base = preset(variant, EXPERIMENTS["3.4"].config)
+    if not args.config:
+        return base, variant, frozenset()
+    cfg, named = read_config(args.config, base)
+    if args.variant:  # named on the command line as well: the variant's keys win over the file's
+        cfg = preset(args.variant, cfg)
+    return cfg, variant, named
 
 
 def cmd_train(args) -> int:
     from ..method.pipeline import ForceLfD
 
     demos = _load(args.data_dir, args.skip_bad)
-    cfg, applied = _variant(_base_config(args.config), args.variant, args.config is not None)
-    print(_used(args, applied))
+    cfg, applied, named = _config(args)
+    print(_used(args, applied, named))
+    cfg = _fit_to_data(cfg, demos, named)
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
-    cfg = _fit_magnitudes(cfg, demos, args.config is not None)
     demos = _skip_lacking(cfg, demos, args.skip_bad)
     model = ForceLfD(cfg)
     model.fit(demos)
@@ -276,21 +267,24 @@ def cmd_generate(args) -> int:
     return 0
 
 
-def _used(args, variant_applied: str | None) -> str:
+def _used(args, variant_applied: str, named=frozenset()) -> str:
     """The line every command prints: the variant and the configuration file it used."""
-    source = args.config if args.config else "none (the paper's §3.4 configuration)"
-    return f"variant: {variant_applied or 'as in the configuration file'}; configuration file: {source}"
+    if not args.config:
+        return f"variant: {variant_applied}; configuration file: none (the paper's §3.4 configuration)"
+    keys = ", ".join(sorted(k for k in named if k != "preprocess")) or "no key"
+    return (f"variant: {variant_applied}; configuration file: {args.config} (the paper's §3.4 configuration "
+            f"with that variant, changed where the file says: {keys})")
 
 
 def cmd_evaluate(args) -> int:
     from ..method.pipeline import ForceLfD
 
     demos = _load(args.data_dir, args.skip_bad)
-    cfg, applied = _variant(_base_config(args.config), args.variant, args.config is not None)
+    cfg, applied, named = _config(args)
+    print(_used(args, applied, named))
+    cfg = _fit_to_data(cfg, demos, named)
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
-    cfg = _fit_magnitudes(cfg, demos, args.config is not None)
     demos = _skip_lacking(cfg, demos, args.skip_bad)
-    print(_used(args, applied))
     if args.methods:
         from ..evaluation.compare import compare_methods, summarise
         from ..evaluation.engine import check_every_method_ran
@@ -320,10 +314,17 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_experiments(args) -> int:
-    from ..evaluation.experiments import paper_table_markdown, run_paper_experiments
+    from ..evaluation.experiments import EXPERIMENTS, paper_table_markdown, run_paper_experiments, supported_experiments
 
     demos = _load(args.data_dir)
-    df = run_paper_experiments(demos, variants=args.variant)
+    names = supported_experiments(demos)
+    skipped = [n for n in EXPERIMENTS if n not in names]
+    if skipped and names:
+        lacking = sorted({m for n in skipped for m in EXPERIMENTS[n].config.magnitudes
+                          if not all(d.axes(m) for d in demos)})
+        print(f"forcelfd: note: the data have no {' or '.join(lacking)}: running §{', §'.join(names)}; "
+              f"skipping §{', §'.join(skipped)}, which learn it", file=sys.stderr)
+    df = run_paper_experiments(demos, variants=args.variant, names=names or None)
     out = Path(args.out)
     _write_csv(df, out / "experiments.csv")
     table = paper_table_markdown(df, df["test_trial"].iloc[0])
@@ -527,8 +528,9 @@ def build_parser() -> argparse.ArgumentParser:
     from ..evaluation.benchmark import DATASETS
     from ..evaluation.engine import GIVEN, SPLITS
 
-    s.add_argument("--datasets", nargs="+", action=_ListAction, valid=DATASETS, default=list(DATASETS),
-                   metavar="NAME", help=f"datasets, space- or comma-separated (default all: {', '.join(DATASETS)})")
+    s.add_argument("--datasets", nargs="+", action=_ListAction, valid=None, default=list(DATASETS),
+                   metavar="NAME", help=f"datasets, space- or comma-separated: {', '.join(DATASETS)} (default all), "
+                                        "or the path of a dataset folder of your own recordings")
     s.add_argument("--methods", nargs="+", action=_ListAction, valid=_learner_names, default=None, metavar="NAME",
                    help="learners, space- or comma-separated (default every registered learner; see "
                         "forcelfd.learners.names())")

@@ -11,7 +11,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submodules=['folder', 'lasa', 'simulate', 'types'],
     submod_attrs={
-        'folder': ['load_demonstrations', 'load_metadata', 'read_trial_csv', 'write_dataset'],
+        'folder': ['dataset_files', 'load_demonstrations', 'load_metadata', 'read_trial_csv', 'write_dataset'],
         'lasa': ['LASA_MULTI_SHAPES', 'LASA_SINGLE_SHAPES', 'MAX_SAMPLES', 'lasa_shapes', 'load_lasa'],
         'simulate': [
             'CSV_DECIMALS', 'PaperScenario', 'SCENARIOS', 'Scenario', 'SimulationConfig', 'TimingScenario',
@@ -20,7 +20,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         ],
         'types': [
             'COLUMN_ORDER', 'DatasetMetadata', 'Demonstration', 'FORMAT_NAME', 'FORMAT_VERSION', 'KNOWN_COLUMNS',
-            'MAGNITUDES', 'RigidTransform', 'UNITS', 'magnitude_of',
+            'MAGNITUDES', 'RigidTransform', 'UNITS', 'magnitude_of', 'shared_magnitudes',
         ],
     },
 )

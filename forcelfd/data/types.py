@@ -16,6 +16,7 @@ from ..core.errors import ForceLfDError
 
 __all__ = [
     "COLUMN_ORDER",
+    "shared_magnitudes",
     "FORMAT_NAME",
     "FORMAT_VERSION",
     "KNOWN_COLUMNS",
@@ -54,6 +55,13 @@ def magnitude_of(column: str) -> str:
         if column in cols:
             return mag
     raise ForceLfDError(f"unknown column {column!r}: expected one of {', '.join(COLUMN_ORDER[1:])}")
+
+
+def shared_magnitudes(demos, wanted=None) -> tuple[str, ...]:
+    """The magnitudes of ``wanted`` (default every one of :data:`MAGNITUDES`, in that order) that every
+    demonstration of ``demos`` has at least one column of, in ``wanted``'s order."""
+    wanted = tuple(MAGNITUDES) if wanted is None else tuple(wanted)
+    return tuple(m for m in wanted if all(d.axes(m) for d in demos))
 
 
 @dataclass(frozen=True, eq=False)

@@ -29,6 +29,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         'experiments': [
             'EXPERIMENTS', 'Experiment', 'VARIANTS', 'evaluate', 'experiment_config', 'fold_record', 'paper_table',
             'paper_table_markdown', 'run_experiment', 'run_paper_experiments', 'select_test_trial',
+            'supported_experiments', 'test_trial_config',
         ],
         'grids': [
             'MAX_GRID_RUNS', 'cell_value', 'check_grid', 'combinations', 'expand_grid', 'grid', 'is_scalar',

@@ -34,7 +34,7 @@ import pandas as pd
 from ..core.errors import ForceLfDError
 from ..data.types import Demonstration
 from ..method.pipeline import PipelineConfig
-from ..method.presets import EXPERIMENTS
+from ..method.presets import EXPERIMENTS, fit_to_data
 from .engine import GIVEN, SPLITS, cross_validate, failed_mask
 
 __all__ = [
@@ -72,7 +72,8 @@ def load_dataset(name: str, *, root: str | Path | None = None,
     Parameters
     ----------
     name : str
-        One of :data:`DATASETS`.
+        One of :data:`DATASETS`, or the path of a dataset folder (its recordings; the benchmark's configuration
+        then follows the data, :func:`forcelfd.method.presets.fit_to_data`).
     root : path, optional
         The repository's ``data/raw`` (default: :func:`forcelfd.core.paths.raw_data_dir`).
     shapes : sequence of str, optional
@@ -95,7 +96,10 @@ def load_dataset(name: str, *, root: str | Path | None = None,
 
         shapes = list(shapes) if shapes is not None else lasa_shapes(include_multi=True)
         return {f"lasa:{s}": load_lasa(s, n_samples=LASA_SAMPLES) for s in shapes}
-    raise ForceLfDError(f"unknown dataset {name!r}; expected one of {', '.join(DATASETS)}")
+    if Path(name).is_dir():  # a folder of one's own recordings is a dataset like the named ones
+        return {str(name): load_demonstrations(name)}
+    raise ForceLfDError(f"unknown dataset {name!r}; expected one of {', '.join(DATASETS)} or the path of a dataset "
+                        "folder (CSV per trial + metadata.json)")
 
 
 def benchmark_metrics(lasa: bool):
@@ -118,8 +122,9 @@ def _tasks(datasets: Mapping[str, Mapping[str, list[Demonstration]]], splits: Se
     tasks = []
     for ds, parts in datasets.items():
         lasa = ds == "lasa"
-        cfg = LASA_CONFIG if lasa else EXPERIMENTS["3.4"].config
         for sub, demos in parts.items():
+            # the embedded datasets have every magnitude at 10 Hz: fit_to_data leaves §3.4's configuration as it is
+            cfg = LASA_CONFIG if lasa else fit_to_data(EXPERIMENTS["3.4"].config, demos)[0]
             for split in splits:
                 if split == "louo" and any(d.user is None for d in demos):
                     continue  # no users (LASA): leave-one-user-out does not apply
@@ -195,10 +200,10 @@ def run_benchmark(
     if isinstance(datasets, Mapping):
         data = dict(datasets)
     else:
-        bad = [d for d in datasets if d not in DATASETS]
+        bad = [d for d in datasets if d not in DATASETS and not Path(d).is_dir()]
         if bad or not datasets:
             raise ForceLfDError(f"unknown dataset(s) {', '.join(map(repr, bad)) or '(none given)'}; expected some "
-                                f"of {', '.join(DATASETS)}")
+                                f"of {', '.join(DATASETS)} or the path of a dataset folder")
         data = {d: load_dataset(d, shapes=lasa_shapes) for d in datasets}
     tasks = _tasks(data, list(splits), list(given))
     t0 = time.perf_counter()

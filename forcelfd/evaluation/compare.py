@@ -44,6 +44,7 @@ from ..method.pipeline import ForceLfD, PipelineConfig
 from ..method.preprocessing import ensure_preprocessed
 from ..method.presets import ABLATION_STEPS, EXPERIMENTS, VARIANTS
 from .engine import GIVEN, Fold, cross_validate, failed_mask, paper_test_trial
+from .experiments import test_trial_config
 
 __all__ = [
     "ABLATION_STEPS",
@@ -115,7 +116,7 @@ def fold_indices(demos: Sequence[Demonstration], protocol: str = "paper",
     simplification and ``config``'s preprocessing) or ``0 .. n-1`` (loo, louo)."""
     cfg = _config(config)
     if protocol == "paper":
-        return [paper_test_trial(demos, default_config().replace(preprocess=cfg.preprocess))]
+        return [paper_test_trial(demos, test_trial_config(demos, cfg.preprocess))]
     if protocol in ("loo", "louo"):
         return list(range(len(demos)))
     raise ForceLfDError(f"unknown protocol {protocol!r}; expected one of {', '.join(PROTOCOLS)}")

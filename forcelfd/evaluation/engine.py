@@ -49,7 +49,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import ForceLfDError
-from ..data.types import Demonstration
+from ..data.types import Demonstration, shared_magnitudes
 from ..method.cache import KeypointCache
 from ..method.learner import DEFAULT_N_POINTS, GIVEN, Query, TrajectoryLearner, query_for
 from ..method.preprocessing import PreprocessConfig, ensure_preprocessed
@@ -88,11 +88,20 @@ class Fold:
     train: tuple[int, ...]
 
 
-def reference_config():
-    """The configuration that defines the paper split and the key-point times: the paper's §3.4 experiment."""
+def reference_config(demos: Sequence[Demonstration] | None = None):
+    """The configuration that defines the paper split and the key-point times: the paper's §3.4 experiment.
+
+    With ``demos``, its magnitudes are those of §3.4 that every demonstration has (recordings without torque, or
+    without force, choose their test trial and key points from what they have; the embedded 12-D data are
+    unaffected).
+    """
     from ..method.presets import experiment_config
 
-    return experiment_config("3.4", "paper")
+    cfg = experiment_config("3.4", "paper")
+    if demos is None:
+        return cfg
+    shared = shared_magnitudes(demos, cfg.magnitudes)
+    return cfg if shared == cfg.magnitudes or not shared else cfg.replace(magnitudes=shared)
 
 
 def _check_demos(demos: Sequence[Demonstration], preprocess_config: PreprocessConfig | None,
@@ -117,7 +126,7 @@ def paper_test_trial(demos: Sequence[Demonstration], config=None, *, cache: Keyp
     """
     from ..method.pipeline import ForceLfD
 
-    cfg = config or reference_config()
+    cfg = config or reference_config(demos)
     demos = ensure_preprocessed(demos, cfg.preprocess, where="paper_test_trial")
     counts = ForceLfD(cfg).fit(demos, cache=cache).keypoint_counts_
     return int(np.argmin(np.abs(counts - counts.mean())))
@@ -171,7 +180,7 @@ def keypoint_times(train: Sequence[Demonstration], test: Demonstration, config=N
     """The held-out trial's key-point times under ``config`` (scaler fitted on ``train``), shape (n_keypoints,)."""
     from ..method.pipeline import ForceLfD
 
-    cfg = config or reference_config()
+    cfg = config or reference_config([*train, test])
     model = ForceLfD(cfg).fit(train, cache=cache)
     return model.keypoints(test, cache=cache).tau
 
@@ -347,7 +356,7 @@ def cross_validate(
         raise ForceLfDError(f"n_jobs must be a non-zero integer, got {n_jobs!r}")
     if config is not None and not isinstance(config, PipelineConfig):
         raise ForceLfDError(f"config must be a PipelineConfig, got {type(config).__name__}")
-    cfg = config or reference_config()
+    cfg = config or reference_config(demos)
     learners = _learners(learner)
     demos = _check_demos(demos, preprocess_config or cfg.preprocess, "cross_validate")
     cache = cache if cache is not None else KeypointCache()

@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import ForceLfDError
-from ..data.types import Demonstration
+from ..data.types import Demonstration, shared_magnitudes
 from ..method.cache import KeypointCache
 from ..method.pipeline import ForceLfD, PipelineConfig
 from ..method.preprocessing import ensure_preprocessed
@@ -40,12 +40,33 @@ __all__ = [
     "run_experiment",
     "run_paper_experiments",
     "select_test_trial",
+    "supported_experiments",
+    "test_trial_config",
 ]
 
 
+def test_trial_config(demos: Sequence[Demonstration], preprocess=None) -> PipelineConfig:
+    """The configuration the paper's test trial is chosen with: §3.4's, with the magnitudes of it that every
+    demonstration has (recordings without torque choose it from the rest; the embedded data keep all four) and,
+    when given, another ``preprocess``."""
+    config = EXPERIMENTS["3.4"].config
+    shared = shared_magnitudes(demos, config.magnitudes)
+    if shared and shared != config.magnitudes:
+        config = config.replace(magnitudes=shared)
+    return config if preprocess is None else config.replace(preprocess=preprocess)
+
+
 def select_test_trial(demos: Sequence[Demonstration], config: PipelineConfig | None = None) -> int:
-    """The paper's test trial: :func:`forcelfd.evaluation.paper_test_trial` (default configuration §3.4)."""
-    return paper_test_trial(demos, config or EXPERIMENTS["3.4"].config)
+    """The paper's test trial: :func:`forcelfd.evaluation.paper_test_trial` (default configuration
+    :func:`test_trial_config`)."""
+    return paper_test_trial(demos, config or test_trial_config(demos))
+
+
+def supported_experiments(demos: Sequence[Demonstration], names: Sequence[str] | None = None) -> list[str]:
+    """The experiments of ``names`` (default all, :data:`EXPERIMENTS`) whose magnitudes every demonstration has
+    (§3.4 and §3.5 need torque, §3.3 force)."""
+    return [n for n in (names or EXPERIMENTS)
+            if shared_magnitudes(demos, EXPERIMENTS[n].config.magnitudes) == EXPERIMENTS[n].config.magnitudes]
 
 
 def fold_record(row: Mapping) -> dict:
@@ -170,13 +191,18 @@ def run_paper_experiments(
 ) -> pd.DataFrame:
     """Run every experiment (or ``names``) in every variant on one dataset; one row each.
 
-    The test trial is selected once (§3.4's configuration) and shared by every experiment and variant.  Adds
+    The test trial is selected once (§3.4's configuration, :func:`select_test_trial`) and shared by every
+    experiment and variant.  Without ``names``, the experiments the data support (:func:`supported_experiments`:
+    data without torque run §3.1 and §3.3).  Adds
     ``reduction_pct`` (RMSE reduction relative to experiment 3.1a of the same variant, as the paper reports
     it, :func:`forcelfd.evaluation.claims.reduction_from_pct`) and ``paper_reduction_pct``.
     """
     from .claims import reduction_from_pct
 
-    names = list(names or EXPERIMENTS)
+    names = list(names or supported_experiments(demos))
+    if not names:
+        raise ForceLfDError("run_paper_experiments: the data have none of the experiments' magnitudes "
+                            "(every experiment learns position and velocity)")
     demos = ensure_preprocessed(demos, EXPERIMENTS["3.4"].config.preprocess, where="run_paper_experiments")
     test_index = select_test_trial(demos)
     cache = KeypointCache()
@@ -235,7 +261,7 @@ def evaluate(
         raise ForceLfDError("evaluation needs at least 2 demonstrations")
     folds = protocol
     if protocol == "paper":  # the paper's test trial: one per dataset, chosen with §3.4's simplification
-        test = select_test_trial(demos, EXPERIMENTS["3.4"].config.replace(preprocess=cfg.preprocess))
+        test = select_test_trial(demos, test_trial_config(demos, cfg.preprocess))
         folds = [Fold(0, test, tuple(j for j in range(len(demos)) if j != test))]
     df = cross_validate(ForceLfD(cfg), demos, split=folds, given="keypoint-times", config=cfg, cache=cache,
                         errors="raise")

@@ -37,8 +37,8 @@ from ..data.types import MAGNITUDES, Demonstration
 from ..method.cache import KeypointCache
 from ..method.pipeline import ForceLfD, PipelineConfig
 from ..method.preprocessing import PreprocessConfig, ensure_preprocessed
-from ..method.presets import EXPERIMENTS
 from .engine import Fold, cross_validate, paper_split
+from .experiments import test_trial_config
 
 __all__ = ["MAX_GRID_RUNS", "cell_value", "check_grid", "combinations", "expand_grid", "grid", "is_scalar",
            "one_at_a_time", "value_text"]
@@ -336,7 +336,7 @@ def _evaluate_many(
         if cfg.preprocess not in prepared:
             pre = ensure_preprocessed(demos, cfg.preprocess, where="grid")
             if loo is None:  # the paper's test trial: selected once per dataset (§3.4's simplification)
-                folds = paper_split(pre, EXPERIMENTS["3.4"].config.replace(preprocess=cfg.preprocess))
+                folds = paper_split(pre, test_trial_config(pre, cfg.preprocess))
             else:
                 folds = [Fold(k, i, tuple(j for j in range(len(pre)) if j != i)) for k, i in enumerate(loo)]
             prepared[cfg.preprocess] = (pre, folds)

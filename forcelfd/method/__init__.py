@@ -11,34 +11,38 @@ import lazy_loader as _lazy
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submodules=[
-        'cache', 'codebook', 'hmm', 'learner', 'model_io', 'observations', 'pipeline', 'preprocessing', 'presets',
-        'scaling', 'simplify', 'trajectory',
+        'cache', 'codebook', 'config', 'hmm', 'learner', 'model_io', 'observations', 'pipeline', 'preprocessing',
+        'presets', 'scaling', 'simplify', 'trajectory',
     ],
     submod_attrs={
         'cache': ['KeypointCache'],
         'codebook': ['Codebook', 'quantize'],
-        'hmm': [
-            'MAX_DENSE_ELEMENTS', 'MAX_STATES', 'PseudoCountMatrix', 'SPARSE_THRESHOLD', 'estimate',
-            'log_likelihood_of_path', 'viterbi',
+        'config': [
+            'MAX_GENERATED_POINTS', 'MAX_RESOLUTION', 'MAX_TIME_GROUPS', 'MAX_TOLERANCE', 'MAX_WEIGHT',
+            'PipelineConfig', 'SIMPLIFIERS', 'START_MODES', 'read_config',
         ],
-        'learner': ['TrajectoryLearner', 'blend_start', 'check_start', 'check_tau', 'select_columns'],
+        'hmm': [
+            'MAX_DENSE_ELEMENTS', 'MAX_PSEUDO_COUNT', 'MAX_STATES', 'PseudoCountMatrix', 'SPARSE_THRESHOLD',
+            'estimate', 'log_likelihood_of_path', 'viterbi',
+        ],
+        'learner': [
+            'DEFAULT_N_POINTS', 'GIVEN', 'Query', 'TrajectoryLearner', 'blend_start', 'check_start', 'check_tau',
+            'query_for', 'select_columns',
+        ],
         'model_io': [
             'ARRAYS', 'HEADER_KEYS', 'MAX_ABS_VALUE', 'MODEL_FORMAT', 'MODEL_FORMAT_VERSION', 'checksum',
             'read_model_file', 'validate_saved_model', 'write_model_file',
         ],
         'observations': ['default_n_time_groups', 'digital_sequence', 'time_symbols'],
-        'pipeline': [
-            'ForceLfD', 'KeyPoints', 'MAX_GENERATED_POINTS', 'MAX_PSEUDO_COUNT', 'MAX_RESOLUTION', 'MAX_TIME_GROUPS',
-            'MAX_TOLERANCE', 'MAX_WEIGHT', 'PipelineConfig',
-        ],
+        'pipeline': ['ForceLfD', 'KeyPoints'],
         'preprocessing': [
-            'MAX_DURATION_S', 'MAX_FILTER_WINDOW', 'MAX_SAMPLE_COUNT', 'PreprocessConfig', 'contact_segment',
-            'crop_contact', 'ensure_preprocessed', 'moving_average', 'normalised_time', 'preprocess',
-            'to_platform_frame', 'with_velocity',
+            'MAX_DURATION_S', 'MAX_FILTER_WINDOW', 'MAX_SAMPLE_COUNT', 'PreprocessConfig', 'REFERENCE_RATE_HZ',
+            'contact_segment', 'crop_contact', 'ensure_preprocessed', 'follow_rate', 'moving_average',
+            'normalised_time', 'preprocess', 'to_platform_frame', 'with_velocity',
         ],
         'presets': [
             'ABLATION_STEPS', 'DEFAULT_VARIANT', 'EXPERIMENTS', 'Experiment', 'VARIANTS', 'check_variant',
-            'experiment_config', 'preset',
+            'experiment_config', 'fit_to_data', 'preset',
         ],
         'scaling': ['MagnitudeScaler'],
         'simplify': [

@@ -21,7 +21,7 @@ from .codebook import DECODE_MODES
 from .preprocessing import PreprocessConfig
 
 __all__ = ["MAX_GENERATED_POINTS", "MAX_PSEUDO_COUNT", "MAX_RESOLUTION", "MAX_TIME_GROUPS", "MAX_TOLERANCE",
-           "MAX_WEIGHT", "PipelineConfig", "SIMPLIFIERS", "START_MODES"]
+           "MAX_WEIGHT", "PipelineConfig", "SIMPLIFIERS", "START_MODES", "read_config"]
 
 SIMPLIFIERS = ("douglas-peucker", "visvalingam-whyatt")
 START_MODES = ("empirical", "matlab")
@@ -243,8 +243,16 @@ class PipelineConfig:
         return text
 
     @classmethod
-    def from_json(cls, source: str | os.PathLike[str]) -> PipelineConfig:
-        """Read from a JSON file path (or a JSON string starting with ``{``)."""
+    def from_json(cls, source: str | os.PathLike[str], base: PipelineConfig | None = None) -> PipelineConfig:
+        """Read from a JSON file path (or a JSON string starting with ``{``).
+
+        Without ``base`` every key the file leaves out has this class's default; with ``base`` it keeps
+        ``base``'s value (``preprocess`` merged key by key), so a file names only what it changes.
+        """
+        return read_config(source, base)[0]
+
+    @classmethod
+    def _read_json(cls, source: str | os.PathLike[str]) -> tuple[dict, str]:
         where = "configuration"
         if isinstance(source, str) and source.lstrip().startswith("{"):
             text = source
@@ -260,10 +268,7 @@ class PipelineConfig:
             d = jsonio.loads(text, where)
         except json.JSONDecodeError as exc:
             raise ForceLfDError(f"{where}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
-        try:
-            return cls.from_dict(d)
-        except ForceLfDError as exc:
-            raise ForceLfDError(f"{where}: {exc}") from None
+        return d, where
 
     def replace(self, **changes) -> PipelineConfig:
         """A copy with some parameters changed (validated again)."""
@@ -284,3 +289,43 @@ class PipelineConfig:
             else:
                 out.append(r)
         return np.asarray(out, dtype=np.int64)
+
+
+def read_config(source: str | os.PathLike[str], base: PipelineConfig | None = None
+                ) -> tuple[PipelineConfig, frozenset[str]]:
+    """A configuration file (or a JSON string starting with ``{``) and the keys it names.
+
+    Parameters
+    ----------
+    source : path-like or str
+        The JSON file.
+    base : PipelineConfig, optional
+        What the keys the file leaves out keep (default: :class:`PipelineConfig`'s defaults); a ``preprocess``
+        object in the file is merged into ``base.preprocess`` key by key.
+
+    Returns
+    -------
+    (PipelineConfig, frozenset of str)
+        The configuration, and the keys the file names, nested ones dotted (``"magnitudes"``,
+        ``"preprocess.filter_window"``), so a caller can tell a value the user chose from a default.
+
+    Raises
+    ------
+    ForceLfDError
+        ``"<file>: ..."`` for a file that cannot be read or a value that is not valid.
+    """
+    d, where = PipelineConfig._read_json(source)
+    if not isinstance(d, Mapping):
+        raise ForceLfDError(f"{where}: configuration must be a JSON object, got {type(d).__name__}")
+    named = set(map(str, d))
+    if isinstance(d.get("preprocess"), Mapping):
+        named |= {f"preprocess.{k}" for k in d["preprocess"]}
+    merged = dict(d)
+    if base is not None:
+        merged = {**base.to_dict(), **d}
+        if isinstance(d.get("preprocess"), Mapping):
+            merged["preprocess"] = {**base.preprocess.to_dict(), **d["preprocess"]}
+    try:
+        return PipelineConfig.from_dict(merged), frozenset(named)
+    except ForceLfDError as exc:
+        raise ForceLfDError(f"{where}: {exc}") from None

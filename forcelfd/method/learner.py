@@ -28,6 +28,7 @@ protocol) say so with ``uses_keypoint_times = True``; every other learner is sim
 from __future__ import annotations
 
 import inspect
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -75,16 +76,23 @@ def check_magnitudes(magnitudes: object) -> tuple[str, ...]:
     return tuple(m for m in MAGNITUDES if m in mags)
 
 
-def select_columns(demos: Sequence[Demonstration], magnitudes: Sequence[str]) -> tuple[str, ...]:
-    """The feature columns of ``magnitudes`` in the first demonstration, checked present in all of them."""
+def select_columns(demos: Sequence[Demonstration], magnitudes: Sequence[str], owner: str = "learner's"
+                   ) -> tuple[str, ...]:
+    """The feature columns of ``magnitudes`` in the first demonstration, checked present in all of them.
+
+    A magnitude the first demonstration lacks is an error saying how to choose the magnitudes, in a
+    configuration file's JSON and in Python (``owner`` names whose magnitudes they are in the message).
+    """
     first = demos[0]
     cols: list[str] = []
     for m in magnitudes:
         axes = first.axes(m)
         if not axes:
+            have = [h for h in MAGNITUDES if h in first.magnitudes or (h == "velocity" and first.axes("position"))]
             raise ForceLfDError(
-                f"{first.label}: has no {m} data, but the learner's magnitudes include it "
-                f"(set magnitudes to a subset of {', '.join(first.magnitudes)})"
+                f"{first.label}: has no {m} data, but the {owner} magnitudes include it (set magnitudes to a "
+                f"subset of {', '.join(have)}: {{\"magnitudes\": {json.dumps(have)}}} in a --config file, or "
+                f"magnitudes={tuple(have)!r} in Python)"
             )
         cols.extend(axes)
     for d in demos[1:]:

@@ -37,7 +37,7 @@ from .config import (
     MAX_WEIGHT,
     PipelineConfig,
 )
-from .learner import TrajectoryLearner, blend_start, check_start
+from .learner import TrajectoryLearner, blend_start, check_start, select_columns
 from .model_io import MODEL_FORMAT_VERSION, read_model_file, write_model_file
 from .observations import default_n_time_groups, digital_sequence, time_symbols
 from .preprocessing import ensure_preprocessed, preprocess
@@ -132,24 +132,7 @@ class ForceLfD(TrajectoryLearner):
         return ensure_preprocessed(demos, self.config.preprocess, where=where)
 
     def _select_columns(self, demos: Sequence[Demonstration]) -> tuple[str, ...]:
-        first = demos[0]
-        cols: list[str] = []
-        for m in self.config.magnitudes:
-            axes = first.axes(m)
-            if not axes:
-                raise ForceLfDError(
-                    f"{first.label}: has no {m} data, but the configuration's magnitudes include it "
-                    f"(set magnitudes to a subset of {', '.join(first.magnitudes)}, e.g. "
-                    f"PipelineConfig(magnitudes={tuple(first.magnitudes)!r}))"
-                )
-            cols.extend(axes)
-        for d in demos[1:]:
-            missing = [c for c in cols if c not in d.columns]
-            if missing:
-                raise ForceLfDError(
-                    f"{d.label}: lacks column(s) {', '.join(missing)} that the other demonstrations have"
-                )
-        return tuple(cols)
+        return select_columns(demos, self.config.magnitudes, owner="configuration's")
 
     def _keypoints(self, demo: Demonstration, cache: KeypointCache | None = None) -> KeyPoints:
         X = demo.get(list(self.columns_))

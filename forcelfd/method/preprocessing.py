@@ -15,6 +15,7 @@ Normalised time (0 at the first kept sample, 1 at the last) is :attr:`forcelfd.d
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields, replace
 
@@ -25,6 +26,8 @@ from ..core.errors import ForceLfDError, strict_keywords
 from ..data.types import MAGNITUDES, Demonstration, RigidTransform
 
 __all__ = [
+    "REFERENCE_RATE_HZ",
+    "follow_rate",
     "MAX_DURATION_S",
     "MAX_FILTER_WINDOW",
     "MAX_SAMPLE_COUNT",
@@ -46,6 +49,10 @@ MAX_FILTER_WINDOW = 100_000
 MAX_SAMPLE_COUNT = 1_000_000_000
 #: Longest duration accepted for the time-based windows [s] (a day).
 MAX_DURATION_S = 86_400.0
+
+#: The sampling rate the sample-count defaults (``filter_window`` 5, ``min_contact_samples`` 3) are meant for
+#: [Hz]: the simulator's, and our reading of the paper's (its 42-102 samples per trial).
+REFERENCE_RATE_HZ = 10.0
 
 
 @strict_keywords
@@ -378,3 +385,20 @@ def ensure_preprocessed(demos: Sequence[Demonstration], config: PreprocessConfig
             )
         out.append(d)
     return out
+
+
+def follow_rate(config: PreprocessConfig, rate_hz: float) -> PreprocessConfig:
+    """``config`` with its windows in samples turned into the durations they mean at :data:`REFERENCE_RATE_HZ`
+    (``filter_window`` 5 -> ``filter_window_s`` 0.5 s, ``min_contact_samples`` 3 -> ``min_contact_s`` 0.3 s), so
+    that data at another rate are filtered and cropped over the same time spans.  A duration already set is kept;
+    at the reference rate ``config`` is returned unchanged."""
+    if not finite_number(rate_hz) or rate_hz <= 0:
+        raise ForceLfDError(f"follow_rate: rate_hz must be a positive number of hertz, got {brief(rate_hz)}")
+    if math.isclose(rate_hz, REFERENCE_RATE_HZ, rel_tol=1e-6):
+        return config
+    changes = {}
+    if config.filter_window_s is None:
+        changes["filter_window_s"] = config.filter_window / REFERENCE_RATE_HZ
+    if config.min_contact_s is None:
+        changes["min_contact_s"] = config.min_contact_samples / REFERENCE_RATE_HZ
+    return replace(config, **changes) if changes else config

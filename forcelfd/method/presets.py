@@ -9,13 +9,16 @@ starts from), the weights (1), the number of time groups (the authors' code rule
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass, replace
 
 from ..core.errors import ForceLfDError
+from ..data.types import Demonstration
 from .pipeline import PipelineConfig
+from .preprocessing import REFERENCE_RATE_HZ, follow_rate
 
 __all__ = ["ABLATION_STEPS", "DEFAULT_VARIANT", "EXPERIMENTS", "Experiment", "VARIANTS", "check_variant",
-           "experiment_config", "preset"]
+           "experiment_config", "fit_to_data", "preset"]
 
 
 @dataclass(frozen=True)
@@ -127,3 +130,73 @@ def experiment_config(name: str, variant: str = "paper", **overrides) -> Pipelin
         raise ForceLfDError(f"unknown experiment {name!r}; expected one of {', '.join(EXPERIMENTS)}")
     check_variant(variant)
     return EXPERIMENTS[name].config.replace(**{**VARIANTS[variant], **overrides})
+
+
+def fit_to_data(config: PipelineConfig, demos: Sequence[Demonstration], named: Collection[str] = ()
+                ) -> tuple[PipelineConfig, list[str]]:
+    """``config`` adapted to recordings of one's own, where the user did not choose otherwise; with the notes
+    to show.
+
+    * **magnitudes** (unless ``"magnitudes"`` is in ``named``): a magnitude that *no* demonstration has is
+      dropped (force-only sensors have no torque; a tracker alone has no force: then nothing is cropped to a
+      contact and the whole recording is learned).  A magnitude only some demonstrations lack stays, and
+      fitting names the first such trial.
+    * **windows in samples** (unless ``"preprocess.filter_window"``/``"preprocess.filter_window_s"``, resp.
+      ``"preprocess.min_contact_samples"``/``"preprocess.min_contact_s"`` is named): at a sampling rate other
+      than :data:`forcelfd.method.preprocessing.REFERENCE_RATE_HZ` they become the durations they mean there
+      (:func:`forcelfd.method.preprocessing.follow_rate`: 0.5 s and 0.3 s), so 50 Hz data are filtered over
+      0.5 s (25 samples), not 0.1 s.  The rate is each demonstration's ``meta["sampling_rate_hz"]`` (the
+      dataset's ``metadata.json``).
+
+    Parameters
+    ----------
+    config : PipelineConfig
+    demos : sequence of Demonstration
+        As recorded (or preprocessed).
+    named : collection of str
+        The keys the user set (:func:`forcelfd.method.config.read_config`'s second value).
+
+    Returns
+    -------
+    (PipelineConfig, list of str)
+        The configuration to use and one sentence per change (empty when nothing changed; the embedded data
+        change nothing).
+    """
+    named = set(named)
+    notes: list[str] = []
+    if "magnitudes" not in named:
+        # velocity is computed from position when a recording lacks it (preprocessing): never dropped
+        somewhere = {m for m in config.magnitudes
+                     if any(d.axes(m) or (m == "velocity" and d.axes("position")) for d in demos)}
+        absent = [m for m in config.magnitudes if m not in somewhere]
+        if absent and len(absent) < len(config.magnitudes):
+            kept = tuple(m for m in config.magnitudes if m in somewhere)
+            why = "; without force nothing is cropped to a contact" if "force" in absent else ""
+            notes.append(f"the data have no {' or '.join(absent)}; learning {', '.join(kept)}{why} "
+                         "(set \"magnitudes\" in a --config file to choose)")
+            config = config.replace(magnitudes=kept)
+    rates = sorted({float(d.meta["sampling_rate_hz"]) for d in demos
+                    if isinstance(d.meta.get("sampling_rate_hz"), int | float)})
+    keep_window = named & {"preprocess.filter_window", "preprocess.filter_window_s"}
+    keep_contact = named & {"preprocess.min_contact_samples", "preprocess.min_contact_s"}
+    if rates and not (keep_window and keep_contact) and any(abs(r - REFERENCE_RATE_HZ) > 1e-6 for r in rates):
+        pre = config.preprocess
+        new = follow_rate(pre, rates[0])
+        if keep_window:
+            new = replace(new, filter_window_s=pre.filter_window_s)
+        if keep_contact:
+            new = replace(new, min_contact_s=pre.min_contact_s)
+        if new != pre:
+            shown = ", ".join(f"{r:g}" for r in rates)
+            parts = []
+            if new.filter_window_s is not None and new.filter_window_s != pre.filter_window_s:
+                parts.append(f"the force/torque filter over {new.filter_window_s:g} s "
+                             f"({max(1, round(new.filter_window_s * rates[0]))} samples)")
+            if new.min_contact_s is not None and new.min_contact_s != pre.min_contact_s:
+                parts.append(f"contacts shorter than {new.min_contact_s:g} s ignored "
+                             f"({max(1, round(new.min_contact_s * rates[0]))} samples)")
+            notes.append(f"the data are at {shown} Hz, not {REFERENCE_RATE_HZ:g} Hz: {' and '.join(parts)}, the "
+                         f"durations the defaults mean at {REFERENCE_RATE_HZ:g} Hz (set \"preprocess\": "
+                         "{\"filter_window_s\": ..., \"min_contact_s\": ...} in a --config file to choose)")
+            config = config.replace(preprocess=new)
+    return config, notes

@@ -25,8 +25,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
             'update_section', 'without_timings',
         ],
         'reproduce': [
-            'EXPECTED_SECONDS', 'check_records', 'default_jobs', 'notebook_paths', 'numerics_environment',
-            'pinned_numerics', 'same_picture', 'update_figures',
+            'EXPECTED_SECONDS', 'check_records', 'default_jobs', 'keep_unchanged_figures', 'notebook_paths',
+            'numerics_environment', 'pinned_numerics', 'same_picture',
         ],
         'sweep': ['MAX_GRID_RUNS', 'main_sweep', 'notebook_sweep', 'read_grid', 'run_name'],
     },

@@ -26,7 +26,7 @@ from ..core.paths import figures_dir, processed_dir, quick_mode, repo_root
 
 __all__ = ["EXPECTED_SECONDS", "check_records", "default_jobs", "notebook_paths", "numerics_environment",
            "pinned_numerics",
-           "reproduce", "same_picture", "update_figures"]
+           "keep_unchanged_figures", "reproduce", "same_picture"]
 
 #: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15).  Only the order
 #: they give matters: with several jobs the longest start first.  Other notebooks count :data:`DEFAULT_SECONDS`.
@@ -156,23 +156,14 @@ def reproduce(
             shutil.rmtree(processed / nb.stem, ignore_errors=True)  # never compare an earlier check's record
         return params
 
-    # outside --check, figures land in a staging folder first and replace the committed ones only where the
-    # picture changed (update_figures), so a rerun that differs in the last bits leaves figures/ untouched
-    staged = out_dir / "figures-staged"
-    if not check:
-        shutil.rmtree(staged, ignore_errors=True)
-
-    def task(nb: Path) -> tuple:
-        params = params_for(nb)
-        if not check and "figures_dir" in notebook_parameters(nb) and "figures_dir" not in params:
-            params["figures_dir"] = str(staged)
-        return (str(nb), str(out_dir / nb.name), params, kernel_name)
-
-    tasks = {nb: task(nb) for nb in paths}
+    tasks = {nb: (str(nb), str(out_dir / nb.name), params_for(nb), kernel_name) for nb in paths}
     seconds: dict[Path, float] = {}
     bar = tqdm(total=len(paths), desc="notebooks", unit="nb", disable=not progress)
+    # outside --check the notebooks write figures/ themselves; a figure whose picture did not change gets its
+    # committed bytes back (keep_unchanged_figures), so a rerun differing in the last bits leaves figures/ alone
+    keep = contextlib.nullcontext() if check else keep_unchanged_figures(figures_dir())
     try:
-        with pinned_numerics():
+        with pinned_numerics(), keep:
             if jobs == 1 or len(paths) == 1:
                 for nb in paths:
                     bar.set_postfix_str(nb.name)
@@ -182,8 +173,6 @@ def reproduce(
                 seconds.update(_execute_in_processes(tasks, jobs, bar))
     finally:
         bar.close()
-        if not check and staged.is_dir():  # also after a failure: the notebooks that ran keep their figures
-            update_figures(staged, figures_dir())
     done = [(nb.name, seconds[nb]) for nb in paths]
     ran = [nb.stem for nb in paths]
     summary = None
@@ -346,22 +335,40 @@ def same_picture(a: str | os.PathLike[str], b: str | os.PathLike[str], tolerance
     return x.shape == y.shape and bool(np.all(np.abs(x.astype(float) - y.astype(float)) <= tolerance))
 
 
-def update_figures(staged: str | os.PathLike[str], target: str | os.PathLike[str]) -> list[Path]:
-    """Move the figures a run wrote into ``staged`` to ``target``, replacing a committed figure (its PNG and every
-    other format of the same name) only when its PNG shows another picture (:func:`same_picture`); ``staged``
-    is removed.  Returns the files written."""
+@contextlib.contextmanager
+def keep_unchanged_figures(folder: str | os.PathLike[str]) -> Iterator[list[Path]]:
+    """Around a run that rewrites the figures in ``folder``: afterwards (also after a failure), every figure
+    whose PNG shows the same picture as before (:func:`same_picture`) gets its earlier bytes back, its other
+    formats (SVG) too; a changed or new figure stays as written.  Yields the list of files restored, filled on
+    exit."""
+    import tempfile
+
+    folder = Path(folder)
+    restored: list[Path] = []
+    with tempfile.TemporaryDirectory(prefix="forcelfd-figures-") as tmp:
+        backup = Path(tmp)
+        for f in folder.glob("*.*") if folder.is_dir() else ():
+            if f.is_file() and not f.is_symlink():
+                shutil.copy2(f, backup / f.name)
+        try:
+            yield restored
+        finally:
+            restored.extend(_restore_unchanged(backup, folder))
+
+
+def _restore_unchanged(backup: Path, folder: Path) -> list[Path]:
     from ..core.atomic import atomic_write
 
-    staged, target = Path(staged), Path(target)
-    written = []
-    names = sorted({p.stem for p in staged.iterdir() if p.is_file()})
-    for name in names:
-        new_png, old_png = staged / f"{name}.png", target / f"{name}.png"
-        if new_png.is_file() and old_png.is_file() and same_picture(new_png, old_png):
+    out = []
+    for old_png in sorted(backup.glob("*.png")):
+        new_png = folder / old_png.name
+        if not new_png.is_file() or (new_png.read_bytes() != old_png.read_bytes()
+                                     and not same_picture(new_png, old_png)):
             continue
-        for src in sorted(staged.glob(f"{name}.*")):
-            with atomic_write(target / src.name, "wb") as fh:
-                fh.write(src.read_bytes())
-            written.append(target / src.name)
-    shutil.rmtree(staged, ignore_errors=True)
-    return written
+        for old in sorted(backup.glob(f"{old_png.stem}.*")):
+            new = folder / old.name
+            if new.is_file() and new.read_bytes() != old.read_bytes():
+                with atomic_write(new, "wb") as fh:
+                    fh.write(old.read_bytes())
+                out.append(new)
+    return out
