@@ -111,7 +111,7 @@ def test_start_conditioning_starts_at_start_and_helps_on_held_out_offsets():
     err = {"none": [], "regression": [], "blend": []}
     for k, test in enumerate(demos):
         train = demos[:k] + demos[k + 1:]
-        q = query_for(test, "start")
+        q = query_for(test, "start-full")
         for mode in ("regression", "blend"):
             m = DBATrajectory(("position",), start_conditioning=mode).fit(train)
             g = m.generate(q.tau, start=q.start)
@@ -141,7 +141,7 @@ def test_lasa_and_embedded_data_deterministic(processed_demos):
     assert list(g.columns) == ["t", "tau", "x", "y", "vx", "vy"] and np.isfinite(g.to_numpy()).all()
     a = DBATrajectory().fit(processed_demos[1:])
     b = DBATrajectory().fit(processed_demos[1:])
-    q = query_for(processed_demos[0], "start")
+    q = query_for(processed_demos[0], "start-full")
     ga, gb = a.generate(q.tau, start=q.start), b.generate(q.tau, start=q.start)
     assert len(a.columns_) == 12 and np.array_equal(ga.to_numpy(), gb.to_numpy())
     assert position_rmse(ga, processed_demos[0])["euclidean"] < 15.0

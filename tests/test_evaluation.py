@@ -22,6 +22,7 @@ from forcelfd.evaluation.engine import (
 from forcelfd.learners import registry as L
 from forcelfd.learners.baselines import MeanTrajectory
 from forcelfd.method.pipeline import ForceLfD, PipelineConfig
+from forcelfd.method.preprocessing import causal_start
 
 MOTION = PipelineConfig(magnitudes=("position", "velocity"), tolerance=0.01)
 
@@ -50,7 +51,7 @@ def _perturbed(demos, i):
     return [x if j != i else d.replace(values=v) for j, x in enumerate(demos)]
 
 
-@pytest.mark.parametrize("given", ["none", "start"])
+@pytest.mark.parametrize("given", ["none", "start", "start-causal", "start-full"])
 def test_a_learner_reads_no_more_of_the_held_out_trial_than_given(demos, given):
     folds = [Fold(0, 4, tuple(j for j in range(len(demos)) if j != 4))]
     learners = {"mean": L.make("mean", MOTION), "promp": L.make("promp", MOTION), "hmm": L.make("hmm", MOTION)}
@@ -65,8 +66,39 @@ def test_a_learner_reads_no_more_of_the_held_out_trial_than_given(demos, given):
     np.testing.assert_array_equal(tau, np.linspace(0, 1, 100))
     if given == "none":
         assert start is None
-    else:
+    elif given == "start-full":
         assert start == dict(zip(demos[4].columns, demos[4].values[0], strict=True))
+    else:  # the position measured (offline onset, or causally confirmed), the rest the training trials' mean start
+        measured = (dict(zip(demos[4].columns, demos[4].values[0], strict=True)) if given == "start"
+                    else demos[4].meta["causal_start"])
+        train_mean = np.mean([demos[j].values[0] for j in folds[0].train], axis=0)
+        expect = {c: (measured[c] if c in ("x", "y", "z") else float(train_mean[i]))
+                  for i, c in enumerate(demos[4].columns)}
+        assert start.keys() == expect.keys()
+        assert all(start[c] == pytest.approx(expect[c], rel=1e-12, abs=1e-12) for c in expect)
+
+
+def test_the_causal_start_reads_nothing_after_it(demos):
+    """Perturbing the recording after the instant contact is confirmed (the next 5 samples included) changes
+    nothing of the start; the offline crop's first sample (start-full) does move with the future."""
+    raw = load_demonstrations(raw_data_dir())[4]
+    k, start = causal_start(raw)
+    v = np.array(raw.values)
+    v[k + 1:] += np.random.default_rng(0).normal(0.0, 5.0, v[k + 1:].shape)
+    later = raw.replace(values=v)
+    assert causal_start(later) == (k, start)
+    assert preprocess(later).meta["causal_start"] == start
+    c0 = preprocess(raw).meta["contact_start"]
+    assert k > c0  # confirmed after the offline onset
+    # the offline first sample (start-full) reads its own future: the centred filter at c0 sees c0 + 1, c0 + 2
+    v3 = np.array(raw.values)
+    fcols = [raw.columns.index(c) for c in ("fx", "fy", "fz")]
+    v3[c0 + 1:c0 + 3, fcols] += 0.5
+    assert not np.allclose(preprocess(raw).values[0], preprocess(raw.replace(values=v3)).values[0])
+    # a change at the start itself does reach it
+    v2 = np.array(raw.values)
+    v2[k, raw.columns.index("x")] += 1.0
+    assert causal_start(raw.replace(values=v2))[1]["x"] != start["x"]
 
 
 def test_start_changes_the_output_and_keypoint_times_are_the_held_out_trials(demos):
@@ -176,7 +208,7 @@ def test_preprocessing_is_recorded_and_not_repeated(demos):
 
 
 def test_given_values_are_the_documented_ones():
-    assert GIVEN == ("none", "start", "keypoint-times")
+    assert GIVEN == ("none", "start", "start-causal", "start-full", "keypoint-times")
 
 
 def test_benchmark_command(tmp_path, capsys):

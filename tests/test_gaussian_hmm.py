@@ -95,7 +95,7 @@ def test_start_conditioning_starts_at_start_and_helps_on_held_out_offsets(cls):
     demos = [curve(n=int(rng.integers(60, 100)), offset=5 * rng.standard_normal(), name=f"c{k}") for k in range(10)]
     err = {"none": [], "regression": [], "blend": []}
     for k, test in enumerate(demos):
-        q = query_for(test, "start")
+        q = query_for(test, "start-full")
         for mode in ("regression", "blend"):
             m = cls(POS, start_conditioning=mode).fit(demos[:k] + demos[k + 1:])
             g = m.generate(q.tau, start=q.start)
@@ -132,7 +132,7 @@ def test_lasa_and_embedded_data_deterministic(cls, processed_demos):
     assert list(g.columns) == ["t", "tau", "x", "y", "vx", "vy"] and np.isfinite(g.to_numpy()).all()
     a = cls().fit(processed_demos[1:])
     b = cls().fit(processed_demos[1:])
-    q = query_for(processed_demos[0], "start")
+    q = query_for(processed_demos[0], "start-full")
     ga, gb = a.generate(q.tau, start=q.start), b.generate(q.tau, start=q.start)
     assert len(a.columns_) == 12 and a.means_.shape == (10, 13)
     assert np.array_equal(ga.to_numpy(), gb.to_numpy())

@@ -85,7 +85,7 @@ def test_start_conditioning_helps_on_held_out_offsets():
     e_none, e_start = [], []
     for k, test in enumerate(demos):
         m = DMPTrajectory(POS).fit(demos[:k] + demos[k + 1:])
-        q = query_for(test, "start")
+        q = query_for(test, "start-full")
         e_start.append(position_rmse(m.generate(q.tau, start=q.start), test)["euclidean"])
         e_none.append(position_rmse(m.generate(q.tau), test)["euclidean"])
     # the offset shifts the goal too, which the DMP does not learn (it converges to the mean goal): only the
@@ -112,7 +112,7 @@ def test_lasa_and_embedded_data_deterministic(processed_demos):
     assert np.abs(g.iloc[-1][["x", "y"]].to_numpy()).max() < 5.0  # LASA's target is the origin
     a = DMPTrajectory().fit(processed_demos[1:])
     b = DMPTrajectory().fit(processed_demos[1:])
-    q = query_for(processed_demos[0], "start")
+    q = query_for(processed_demos[0], "start-full")
     ga, gb = a.generate(q.tau, start=q.start), b.generate(q.tau, start=q.start)
     assert a.dmp_columns_ == ("x", "y", "z", "fx", "fy", "fz", "tx", "ty", "tz")
     assert np.array_equal(ga.to_numpy(), gb.to_numpy())

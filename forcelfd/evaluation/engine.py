@@ -21,8 +21,21 @@ method comparison and the benchmark — runs on :func:`cross_validate`.
 ``none``
     Nothing of the held-out trial: the learner generates at :data:`DEFAULT_N_POINTS` uniform normalised times.
 ``start``
-    The held-out trial's first sample of every magnitude (the robot's measured start state, after
-    preprocessing), and the same uniform times; every learner conditions on it.
+    The held-out trial's start position — its first sample's, a measurement, never filtered — and the same
+    uniform times; every other feature (velocity, force, torque) is the training trials' mean start
+    (:data:`forcelfd.method.learner.START_MEASURED` says why).  The instant is the offline crop's onset, found
+    on the centred force filter: that choice of *when* is the one look-ahead left (at most half the filter
+    window); nothing filtered from the future is given.
+``start-causal``
+    The same, at the sample where a past-only detector confirms contact
+    (:func:`forcelfd.method.preprocessing.causal_start`: trailing force filter, ``min_contact_samples`` above
+    ``contact_on``; 4 samples after the offline onset on the embedded data): perturbing any sample after it
+    changes nothing the learner receives.  Learners condition on it as if it were the start of the movement,
+    which it is not quite (the tool has moved on): what that costs is measured, not hidden.
+``start-full``
+    The first sample of the offline-preprocessed trial (every feature), as ``start`` was before: its force and
+    torque come from a centred filter and its onset from that filter, so it reads ~0.2 s of the future at
+    10 Hz.  Kept to compare with.
 ``keypoint-times``
     The paper's protocol: the normalised times of the held-out trial's key points (its simplification under
     the reference configuration, scaled by a scaler fitted on the training trials); every learner is
@@ -32,7 +45,7 @@ method comparison and the benchmark — runs on :func:`cross_validate`.
     interpolated at the uniform times.
 
 The learner only ever receives a :class:`Query` built by :func:`query_for` — normalised times and, under
-``start``, one sample — never the held-out demonstration itself.
+``start`` and ``start-full``, one state — never the held-out demonstration itself.
 
 Under ``none`` the time-paired squared error is minimised, whatever the data, by the expected trajectory at
 each normalised time; the sample mean of N training demonstrations is within a factor sqrt(1 + 1/N) of that
@@ -265,7 +278,10 @@ def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, Tra
     train = [demos[j] for j in fold.train]
     test = demos[fold.test]
     kp_tau = keypoint_times(train, test, config, cache=cache) if given == "keypoint-times" else None
-    query = query_for(test, given, keypoint_tau=kp_tau, n_points=n_points)
+    # under "start" and "start-causal" every feature but the measured position is the training trials' mean start
+    fill = ({c: float(v) for c, v in zip(test.columns, np.mean([d.values[0] for d in train], axis=0), strict=True)}
+            if given in ("start", "start-causal") else None)
+    query = query_for(test, given, keypoint_tau=kp_tau, n_points=n_points, fill=fill)
     rows, generated = [], {}
     for label, template in learners.items():
         row: dict[str, object] = {"method": label, "given": given, "fold": fold.index, "test_index": fold.test,

@@ -9,12 +9,13 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=['baselines', 'dba', 'gaussian_hmm', 'primitives', 'registry'],
+    submodules=['baselines', 'committing', 'dba', 'gaussian_hmm', 'primitives', 'registry'],
     submod_attrs={
         'baselines': [
             'ALL_MAGNITUDES', 'BASELINES', 'GMRTrajectory', 'MeanTrajectory', 'ProMPTrajectory', 'TimeLearner',
             'check_tau',
         ],
+        'committing': ['KMeansTrajectory', 'NearestTrajectory'],
         'dba': ['DBATrajectory', 'dba_barycentre', 'dtw_path'],
         'gaussian_hmm': ['GaussianHMMTrajectory', 'HSMMTrajectory', 'fit_left_right_hmm', 'hsmm_activations'],
         'primitives': ['DMPTrajectory', 'dmp_forcing_targets'],

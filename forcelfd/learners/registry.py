@@ -121,3 +121,7 @@ register("ghmm", _module_learner("gaussian_hmm", "GaussianHMMTrajectory"),
          "left-to-right Gaussian HMM + GMR over time; start: per-state regression")
 register("hsmm", _module_learner("gaussian_hmm", "HSMMTrajectory"),
          "left-to-right Gaussian HSMM (durations) + GMR; start: per-state regression")
+register("nearest", _module_learner("committing", "NearestTrajectory"),
+         "the training demonstration nearest to the start (position; the medoid without a start), blended to it")
+register("kmeans", _module_learner("committing", "KMeansTrajectory"),
+         "k-means (k=2) over the demonstrations, the mean of the cluster nearest to the start, blended to it")

@@ -39,11 +39,18 @@ import pandas as pd
 from ..core.errors import ForceLfDError
 from ..data.types import MAGNITUDES, Demonstration
 
-__all__ = ["DEFAULT_N_POINTS", "GIVEN", "Query", "TrajectoryLearner", "blend_start", "check_start", "check_tau",
+__all__ = ["DEFAULT_N_POINTS", "GIVEN", "Query", "START_MEASURED", "TrajectoryLearner", "blend_start", "check_start",
+           "check_tau",
            "query_for", "select_columns"]
 
-#: What a learner may be given of the held-out trial.
-GIVEN: tuple[str, ...] = ("none", "start", "keypoint-times")
+#: What a learner may be given of the held-out trial (see :func:`query_for`).
+GIVEN: tuple[str, ...] = ("none", "start", "start-causal", "start-full", "keypoint-times")
+#: The columns ``given="start"`` and ``"start-causal"`` take from the held-out trial: its position, a
+#: measurement (never filtered).  Velocity, force and torque are the training trials' mean start (``fill``):
+#: the held-out trial's own are the offline preprocessing's (force and torque from a centred filter: ~0.2 s of
+#: the future at 10 Hz) or, at a causally confirmed instant, a state the learners' start conditioning was never
+#: fitted on (the tool already sliding at tens of mm/s where the training starts are near rest).
+START_MEASURED: tuple[str, ...] = MAGNITUDES["position"]
 #: Uniform normalised times generated and scored under ``given="none"`` and ``"start"``.
 DEFAULT_N_POINTS = 100
 
@@ -169,7 +176,7 @@ class Query:
 
 
 def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | None = None,
-              n_points: int = DEFAULT_N_POINTS) -> Query:
+              n_points: int = DEFAULT_N_POINTS, fill: Mapping[str, float] | None = None) -> Query:
     """What a learner is given of the held-out trial ``test`` (see the module docstring).
 
     Parameters
@@ -181,7 +188,16 @@ def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | Non
     keypoint_tau : ndarray, optional
         Required for ``keypoint-times``.
     n_points : int
-        Uniform times for ``none`` and ``start``.
+        Uniform times for ``none`` and the ``start`` conditions.
+    fill : mapping of column to value, optional
+        Under ``start`` and ``start-causal``: the value of every column but position (:data:`START_MEASURED`):
+        the training trials' mean start, from the caller.
+
+    Raises
+    ------
+    ForceLfDError
+        Under ``start``, when ``test`` carries no causal start (it was not preprocessed by
+        :func:`forcelfd.method.preprocessing.preprocess`) or a column can be neither measured nor filled.
     """
     if given not in GIVEN:
         raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}")
@@ -196,8 +212,25 @@ def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | Non
     tau = np.linspace(0.0, 1.0, int(n_points))
     tau.setflags(write=False)
     start = None
-    if given == "start":
+    if given == "start-full":
         start = {c: float(v) for c, v in zip(test.columns, test.values[0], strict=True)}
+    elif given in ("start", "start-causal"):
+        measured = dict(zip(test.columns, test.values[0], strict=True))
+        if given == "start-causal":
+            measured = test.meta.get("causal_start")
+            if not isinstance(measured, Mapping):
+                raise ForceLfDError(f"{test.label}: given='start-causal' needs the start a past-only detector "
+                                    "measures, which forcelfd.method.preprocessing.preprocess records "
+                                    "(meta['causal_start']); pass the demonstration as recorded")
+        start = {}
+        for c in test.columns:
+            if c in START_MEASURED and c in measured:
+                start[c] = float(measured[c])
+            elif fill is None:
+                raise ForceLfDError(f"{test.label}: the start gives no {c} and nothing fills it (the caller fills "
+                                    "every feature but position from the training trials)")
+            elif c in fill:  # a column the caller does not fill is one no learner of it models
+                start[c] = float(fill[c])
     return Query(given, tau, start)
 
 
@@ -309,7 +342,7 @@ class TrajectoryLearner:
         ----------
         demo : Demonstration
             A held-out demonstration (raw or preprocessed like the training ones).
-        given : {"none", "start"}
+        given : {"none", "start", "start-causal", "start-full"}
             What of ``demo`` the learner is given (:data:`forcelfd.evaluation.GIVEN`); it is generated at
             100 uniform normalised times.
         """
@@ -317,11 +350,16 @@ class TrajectoryLearner:
         from .preprocessing import ensure_preprocessed
 
         self._check_fitted()
-        if given not in ("none", "start"):
-            raise ForceLfDError(f"score: given must be 'none' or 'start', got {given!r} (keypoint-times needs the "
+        if given not in ("none", "start", "start-causal", "start-full"):
+            raise ForceLfDError(f"score: given must be 'none' or a start condition, got {given!r} (keypoint-times "
+                                "needs the "
                                 "training folds: use forcelfd.evaluation.cross_validate)")
         pre = getattr(self, "preprocess_config_", None)
         test = ensure_preprocessed([demo], pre, where="score")[0]
-        q = query_for(test, given)
+        fill = None
+        if given in ("start", "start-causal"):  # what is not measured: the learner's own state at tau = 0
+            own = self.generate(np.zeros(1))
+            fill = {c: float(own[c].iloc[0]) for c in own.columns if c not in ("t", "tau")}
+        q = query_for(test, given, fill=fill)
         gen = self.generate(q.tau, start=q.start)
         return -position_rmse(gen, test)["euclidean"]

@@ -27,6 +27,8 @@ from ..data.types import MAGNITUDES, Demonstration, RigidTransform
 
 __all__ = [
     "REFERENCE_RATE_HZ",
+    "causal_start",
+    "trailing_average",
     "follow_rate",
     "MAX_DURATION_S",
     "MAX_FILTER_WINDOW",
@@ -288,6 +290,86 @@ def crop_contact(demo: Demonstration, config: PreprocessConfig | None = None) ->
     return out.replace(meta={**demo.meta, "contact_start": start, "contact_stop": stop})
 
 
+def trailing_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Past-only moving average along axis 0: sample k is the mean of samples ``max(0, k - window + 1) .. k``
+    (what a controller can compute at k).  Shape as ``x``; ``window`` 1 returns a copy."""
+    x = np.asarray(x, dtype=float)
+    if not 1 <= window <= MAX_FILTER_WINDOW:
+        raise ForceLfDError(f"filter window must be an integer from 1 to {MAX_FILTER_WINDOW} samples, "
+                            f"got {brief(window)}")
+    c = np.cumsum(np.concatenate([np.zeros((1, *x.shape[1:])), x]), axis=0)
+    k = np.arange(x.shape[0])
+    lo = np.maximum(k - int(window) + 1, 0)
+    count = (k - lo + 1).reshape(-1, *([1] * (x.ndim - 1)))
+    return (c[k + 1] - c[lo]) / count
+
+
+def causal_start(demo: Demonstration, config: PreprocessConfig | None = None) -> tuple[int, dict[str, float]]:
+    """The start state a robot measures: at the sample where a past-only detector confirms contact, each
+    feature from samples up to that one only.
+
+    The offline preprocessing (:func:`preprocess`) filters force and torque with a *centred* window and finds
+    the contact onset on that, so the first sample of a cropped trial holds up to half a window of the future
+    (0.2 s at 10 Hz).  Here instead, on the demonstration as recorded (in the platform frame):
+
+    * force and torque are the **trailing** average of ``filter_window`` samples (:func:`trailing_average`);
+    * contact is confirmed at the ``min_contact_samples``-th consecutive sample whose trailing-filtered force
+      magnitude exceeds ``contact_on`` (sample 0 when the demonstration has no force or ``crop`` is off);
+    * position is the measurement at that sample; velocity the recorded one (the tracker's own estimate) or,
+      when the recording has none, the backward difference of positions (none at sample 0: then velocity is
+      left out, and a caller fills it from the training data).
+
+    Parameters
+    ----------
+    demo : Demonstration
+        As recorded (not preprocessed).
+    config : PreprocessConfig, optional
+
+    Returns
+    -------
+    (int, dict of str to float)
+        The sample index in ``demo`` and the start state by column (physical units; columns as
+        :func:`preprocess` produces them).
+
+    Raises
+    ------
+    ForceLfDError
+        If ``demo`` is preprocessed or a past-only detector never confirms contact.
+    """
+    if demo.is_preprocessed:
+        raise ForceLfDError(f"{demo.label}: causal_start needs the demonstration as recorded, not preprocessed")
+    cfg = (config or PreprocessConfig()).in_samples(demo.t)
+    plat = to_platform_frame(demo, force_frame=cfg.force_frame)
+    k = 0
+    filtered = None
+    interaction = plat.axes("force") + plat.axes("torque")
+    if interaction:
+        filtered = trailing_average(plat.get(list(interaction)), cfg.filter_window)
+    if cfg.crop and plat.axes("force"):
+        mag = np.linalg.norm(filtered[:, : len(plat.axes("force"))], axis=1)
+        above = mag > cfg.contact_on
+        run = np.zeros(above.size, dtype=int)  # length of the run of samples above the threshold ending at k
+        starts = np.flatnonzero(above & ~np.concatenate([[False], above[:-1]]))
+        for a in starts:  # a loop over contact runs (a handful per trial), not over samples
+            b = a + int(np.argmin(above[a:])) if not above[a:].all() else above.size
+            run[a:b] = np.arange(1, b - a + 1)
+        confirmed = np.flatnonzero(run >= cfg.min_contact_samples)
+        if confirmed.size == 0:
+            raise ForceLfDError(f"{demo.label}: a past-only detector never confirms contact (force above "
+                                f"{cfg.contact_on:g} N for {cfg.min_contact_samples} samples)")
+        k = int(confirmed[0])
+    out = {c: float(v) for c, v in zip(plat.axes("position"), plat.get("position")[k], strict=True)}
+    if plat.axes("velocity"):
+        out.update({c: float(v) for c, v in zip(plat.axes("velocity"), plat.get("velocity")[k], strict=True)})
+    elif k > 0:
+        pos = plat.get("position")
+        vel = (pos[k] - pos[k - 1]) / (plat.t[k] - plat.t[k - 1])
+        out.update({c: float(v) for c, v in zip(MAGNITUDES["velocity"][: pos.shape[1]], vel, strict=True)})
+    if filtered is not None:
+        out.update({c: float(v) for c, v in zip(interaction, filtered[k], strict=True)})
+    return k, out
+
+
 def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> Demonstration:
     """Apply the whole preprocessing chain of §2.2 (see the module docstring).
 
@@ -301,8 +383,9 @@ def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> D
     -------
     Demonstration
         In the platform frame, with velocity, filtered force/torque, cropped to contact; its ``tau`` is the
-        normalised time.  ``meta`` gains ``contact_start``/``contact_stop`` (indices into the input);
-        ``preprocessing`` records the configuration applied.
+        normalised time.  ``meta`` gains ``contact_start``/``contact_stop`` (indices into the input) and
+        ``causal_start``/``causal_start_index`` (:func:`causal_start`: the start a robot measures, past samples
+        only); ``preprocessing`` records the configuration applied.
 
     Raises
     ------
@@ -319,6 +402,10 @@ def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> D
     if not isinstance(config, PreprocessConfig):
         raise ForceLfDError(f"preprocess: config must be a PreprocessConfig, got {type(config).__name__}")
     cfg = config.in_samples(demo.t)
+    try:  # what a robot would measure at the start (engine: given="start"); recorded, never used to crop
+        k_start, start = causal_start(demo, config)
+    except ForceLfDError:
+        k_start, start = None, None
     out = with_velocity(to_platform_frame(demo, force_frame=cfg.force_frame))
     if out.axes("force") or out.axes("torque"):
         values = np.array(out.values)
@@ -331,6 +418,8 @@ def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> D
         raise ForceLfDError(
             f"{demo.label}: {out.n_samples} samples after preprocessing; at least {cfg.min_samples} are needed"
         )
+    if start is not None:
+        out = out.replace(meta={**out.meta, "causal_start": start, "causal_start_index": k_start})
     return out.replace(preprocessing=config.to_dict())
 
 
