@@ -82,6 +82,43 @@ def _skip_lacking(cfg, demos, skip_bad: bool):
     return out
 
 
+#: Largest ``--seed`` + 1: NumPy's and scikit-learn's seeds are 32-bit.
+SEED_LIMIT = 2**32
+
+
+def max_jobs(scheduler: str | None = None) -> int:
+    """The largest ``--jobs`` of every command: twice the cores (more only oversubscribes them), or 1024 workers
+    on a Dask cluster (``--scheduler``)."""
+    import os
+
+    return 1024 if scheduler else 2 * (os.cpu_count() or 1)
+
+
+def _check_options(args) -> None:
+    """Refuse, before any work, an option value that cannot work or an option that would be silently ignored:
+    ``--jobs`` outside 1 .. :func:`max_jobs`, ``--seed`` outside 0 .. 2**32 - 1, a value listed twice in
+    ``experiments --variant``, ``benchmark --lasa-shapes`` without the ``lasa`` dataset, ``evaluate --given``
+    without ``--methods``."""
+    jobs = getattr(args, "jobs", None)
+    if jobs is not None:
+        high = max_jobs(getattr(args, "scheduler", None))
+        if not 1 <= jobs <= high:
+            raise ForceLfDError(f"--jobs must be from 1 to {high} (twice the cores; up to 1024 with --scheduler), "
+                                f"got {jobs}")
+    seed = getattr(args, "seed", None)
+    if seed is not None and not 0 <= seed < SEED_LIMIT:
+        raise ForceLfDError(f"--seed must be from 0 to {SEED_LIMIT - 1} (a 32-bit seed), got {seed}")
+    if args.command == "experiments" and len(set(args.variant)) != len(args.variant):
+        raise ForceLfDError(f"--variant lists a variant twice: {' '.join(args.variant)}")
+    if args.command == "benchmark" and args.lasa_shapes and "lasa" not in args.datasets:
+        raise ForceLfDError("--lasa-shapes chooses LASA shapes, but --datasets does not include lasa "
+                            f"({', '.join(args.datasets)}): add lasa or drop --lasa-shapes")
+    if args.command == "evaluate" and args.given is not None and not args.methods:
+        raise ForceLfDError("--given chooses what the learners of --methods are given; without --methods evaluate "
+                            "runs the configured HMM under the paper's protocol (given keypoint-times): add "
+                            "--methods or drop --given")
+
+
 def _check_outputs(args) -> None:
     """Refuse, before any work, an output that would overwrite or write into one of the command's inputs.
 
@@ -289,11 +326,12 @@ def cmd_evaluate(args) -> int:
         from ..evaluation.compare import compare_methods, summarise
         from ..evaluation.engine import check_every_method_ran
 
-        df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg, given=args.given)
+        given = args.given or "keypoint-times"
+        df = compare_methods(demos, methods=args.methods, protocol=args.protocol, config=cfg, given=given)
         check_every_method_ran(df)
         _write_csv(df, args.out)
         summary = summarise(df)
-        print(f"given: {args.given}; rmse_mm is the per-axis position RMSE, rmse_euclidean_mm the Euclidean one")
+        print(f"given: {given}; rmse_mm is the per-axis position RMSE, rmse_euclidean_mm the Euclidean one")
         print(summary.reset_index().to_string(index=False, float_format=lambda v: f"{v:.3f}"))
         print(f"wrote {args.out}")
         return 0
@@ -480,7 +518,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--variant", choices=("hmm", "forcelfd", "paper"), default=None,
                    help="preset applied on top of the configuration (as for train): default 'hmm' without --config, "
                         "the configuration as given with it")
-    s.add_argument("--given", choices=("none", "start", "keypoint-times"), default="keypoint-times",
+    from ..method.learner import GIVEN
+
+    s.add_argument("--given", choices=GIVEN, default=None,
                    help="with --methods: what each learner is given of the held-out trial (default keypoint-times, "
                         "the paper's protocol; 'forcelfd benchmark' defaults to start)")
     s.add_argument("--methods", nargs="+", action=_ListAction, valid=_learner_names, default=None, metavar="NAME",
@@ -526,7 +566,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("benchmark", help="compare every learner on every dataset and split, given the start state")
     from ..evaluation.benchmark import DATASETS
-    from ..evaluation.engine import GIVEN, SPLITS
+    from ..evaluation.engine import SPLITS
 
     s.add_argument("--datasets", nargs="+", action=_ListAction, valid=None, default=list(DATASETS),
                    metavar="NAME", help=f"datasets, space- or comma-separated: {', '.join(DATASETS)} (default all), "
@@ -568,6 +608,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not getattr(args, "func", None):
             commands = ", ".join(next(a for a in parser._actions if a.dest == "command").choices)
             raise ForceLfDError(f"no command given; expected one of {commands} (see '{PROG} --help')")
+        _check_options(args)
         _check_outputs(args)
         return int(args.func(args) or 0)
     except ForceLfDError as exc:

@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import ForceLfDError
 
-__all__ = ["MAX_DEPTH", "jsonable", "loads", "nesting_depth"]
+__all__ = ["MAX_DEPTH", "MAX_INT_DIGITS", "jsonable", "loads", "nesting_depth"]
 
 #: Deepest nesting of lists and objects accepted (forcelfd's own files nest at most 4 levels).
 MAX_DEPTH = 64
@@ -46,8 +46,9 @@ def loads(text: str, source: str) -> object:
     Raises
     ------
     ForceLfDError
-        ``"<source>: cannot read the JSON: ..."`` when the nesting is too deep; ``json.JSONDecodeError``
-        propagates unchanged for the caller to report with its line and column.
+        ``"<source>: cannot read the JSON: ..."`` when the nesting is too deep, an object repeats a key (the
+        last would silently win) or an integer has more than :data:`MAX_INT_DIGITS` digits;
+        ``json.JSONDecodeError`` propagates unchanged for the caller to report with its line and column.
     """
     depth = nesting_depth(text)
     if depth > MAX_DEPTH:
@@ -56,9 +57,32 @@ def loads(text: str, source: str) -> object:
             f"other); at most {MAX_DEPTH} are accepted"
         )
     try:
-        return json.loads(text)
+        return json.loads(text, object_pairs_hook=lambda pairs: _unique_keys(pairs, source),
+                          parse_int=lambda digits: _integer(digits, source))
     except RecursionError:  # only if the interpreter's recursion limit is below MAX_DEPTH
         raise ForceLfDError(f"{source}: cannot read the JSON: it is nested too deeply") from None
+
+
+#: Most digits of a JSON integer: Python's own integer string conversion limit (beyond it ``int()`` raises a
+#: ValueError; a value of that size is refused by whatever range check reads it, with its own message).
+MAX_INT_DIGITS = 4300
+
+
+def _integer(digits: str, source: str) -> int:
+    if len(digits.lstrip("-")) > MAX_INT_DIGITS:
+        raise ForceLfDError(f"{source}: cannot read the JSON: an integer of {len(digits.lstrip('-')):,} digits; at "
+                            f"most {MAX_INT_DIGITS:,} are accepted")
+    return int(digits)
+
+
+def _unique_keys(pairs: list[tuple[str, object]], source: str) -> dict:
+    out: dict = {}
+    for key, value in pairs:
+        if key in out:
+            raise ForceLfDError(f"{source}: cannot read the JSON: the key {key!r} appears twice in one object (which "
+                                "one was meant?)")
+        out[key] = value
+    return out
 
 
 def jsonable(v: object) -> object:

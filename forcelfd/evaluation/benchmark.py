@@ -40,6 +40,7 @@ from .engine import GIVEN, SPLITS, cross_validate, failed_mask
 __all__ = [
     "DATASETS",
     "LASA_CONFIG",
+    "REFERENCE_LEARNER",
     "SUMMARY_METRICS",
     "benchmark_metrics",
     "load_dataset",
@@ -228,58 +229,90 @@ def run_benchmark(
     return df
 
 
-def summarise(folds: pd.DataFrame, metrics: Sequence[str] = SUMMARY_METRICS) -> pd.DataFrame:
+#: The learner every other one is compared with in the summary tables, named before any run: the
+#: time-normalised mean (the bound's learner: what any learner must beat).
+REFERENCE_LEARNER = "mean"
+
+
+def _clusters(df: pd.DataFrame) -> pd.Series:
+    """The cluster of each fold row: its held-out user (simulated data), else its subset (a LASA shape)."""
+    user = df["test_user"] if "test_user" in df else pd.Series(np.nan, index=df.index)
+    return user.where(user.notna(), df["subset"]).astype(str)
+
+
+def summarise(folds: pd.DataFrame, metrics: Sequence[str] = SUMMARY_METRICS,
+              reference: str = REFERENCE_LEARNER) -> pd.DataFrame:
     """Per dataset × split × given × method: mean, sd and folds of every metric, and paired differences.
 
-    For each metric and group, the *best* method is the one with the lowest mean; every method gets
-    ``<metric>_diff`` — its mean paired difference to the best *other* method over the folds both ran
-    (negative: it is better) — with ``<metric>_diff_se`` (standard error of the paired difference, sd / sqrt(n))
-    and ``<metric>_won`` (folds where it is strictly lower than that other method), and ``<metric>_rank``.
-    LASA's shapes are pooled (their folds together).  Failed folds are left out and counted in ``failed``.
+    Every learner of a group is compared **on the folds they all completed** (a learner that failed on every
+    fold is left out of that set and gets NaN); ``failed`` counts each learner's failed folds and
+    ``<metric>_n`` the common folds.  Paired differences, each with the naive standard error
+    (``_se``: sd / sqrt(n)) and the one **clustered** by held-out user (simulated data) or shape (LASA)
+    (``_se_cl``, :func:`forcelfd.evaluation.statistics.clustered_se`):
+
+    * ``<metric>_ref`` — to ``reference`` (default :data:`REFERENCE_LEARNER`, named before the run), with
+      ``<metric>_ref_se``, ``<metric>_ref_se_cl`` and ``<metric>_ref_won`` (folds strictly lower);
+    * ``<metric>_diff`` — to the best *other* learner of the group (chosen after seeing the results: for the
+      rank, not for inference), with ``_diff_se``, ``_diff_se_cl``, ``_won`` and ``_vs``;
+
+    and ``<metric>_rank``.  LASA's shapes are pooled (their folds together).
 
     Returns
     -------
     DataFrame
         One row per (dataset, split, given, method), methods in the order of first appearance.
     """
+    from .statistics import paired_difference
+
     need = {"dataset", "split", "given", "method", "subset", "fold", "error"}
     if not isinstance(folds, pd.DataFrame) or not need <= set(folds.columns):
         raise ForceLfDError(f"summarise expects the folds table of run_benchmark (columns {', '.join(sorted(need))})")
     metrics = [m for m in metrics if m in folds.columns]
     ok = folds[~failed_mask(folds)].copy()
     ok["key"] = ok["subset"].astype(str) + "#" + ok["fold"].astype(str)
+    ok["cluster"] = _clusters(ok)
     rows = []
     order = list(dict.fromkeys(folds["method"]))
+    nan = float("nan")
     for (ds, split, given), g in folds.groupby(["dataset", "split", "given"], sort=False):
         gok = ok[(ok["dataset"] == ds) & (ok["split"] == split) & (ok["given"] == given)]
+        cluster_of = gok.drop_duplicates("key").set_index("key")["cluster"]
         present = [m for m in order if m in set(g["method"])]
         out = {m: {"dataset": ds, "split": split, "given": given, "method": m,
                    "n": int((g["method"] == m).sum()), "failed": int(failed_mask(g[g["method"] == m]).sum())}
                for m in present}
         for metric in metrics:
             wide = gok.pivot_table(index="key", columns="method", values=metric, aggfunc="first")
-            means = {m: float(wide[m].mean()) if m in wide and wide[m].notna().any() else np.nan for m in present}
+            ran = [m for m in present if m in wide and wide[m].notna().any()]
+            common = wide[ran].dropna() if ran else wide.iloc[:0]
+            means = {m: float(common[m].mean()) if m in ran and len(common) else nan for m in present}
             ranked = sorted((v, m) for m, v in means.items() if np.isfinite(v))
             rank = {m: i + 1 for i, (_, m) in enumerate(ranked)}
+            clusters = cluster_of.reindex(common.index).to_numpy()
             for m in present:
-                col = wide[m] if m in wide else pd.Series(dtype=float)
-                out[m][f"{metric}_mean"] = means[m]
-                out[m][f"{metric}_std"] = float(col.std(ddof=1)) if col.notna().sum() > 1 else np.nan
+                row = out[m]
+                col = common[m] if m in ran else pd.Series(dtype=float)
+                row[f"{metric}_mean"] = means[m]
+                row[f"{metric}_std"] = float(col.std(ddof=1)) if col.notna().sum() > 1 else nan
+                row[f"{metric}_n"] = int(len(common)) if m in ran else 0
+                row[f"{metric}_rank"] = rank.get(m, nan)
+                if np.isfinite(means[m]) and reference in ran and m != reference:
+                    p = paired_difference(common[m], common[reference], clusters)
+                    row.update({f"{metric}_ref": p["diff"], f"{metric}_ref_se": p["se"],
+                                f"{metric}_ref_se_cl": p["se_clustered"], f"{metric}_ref_won": p["won"]})
+                else:
+                    row.update({f"{metric}_ref": nan, f"{metric}_ref_se": nan, f"{metric}_ref_se_cl": nan,
+                                f"{metric}_ref_won": nan})
                 others = [(v, o) for v, o in ranked if o != m]
                 if not np.isfinite(means[m]) or not others:
-                    out[m].update({f"{metric}_diff": np.nan, f"{metric}_diff_se": np.nan, f"{metric}_won": np.nan,
-                                   f"{metric}_rank": rank.get(m, np.nan), f"{metric}_vs": ""})
+                    row.update({f"{metric}_diff": nan, f"{metric}_diff_se": nan, f"{metric}_diff_se_cl": nan,
+                                f"{metric}_won": nan, f"{metric}_vs": ""})
                     continue
                 best_other = others[0][1]
-                pair = wide[[m, best_other]].dropna()
-                d = pair[m] - pair[best_other]
-                out[m].update({
-                    f"{metric}_diff": float(d.mean()) if len(d) else np.nan,
-                    f"{metric}_diff_se": float(d.std(ddof=1) / np.sqrt(len(d))) if len(d) > 1 else np.nan,
-                    f"{metric}_won": int((d < 0).sum()),
-                    f"{metric}_rank": rank[m],
-                    f"{metric}_vs": best_other,
-                })
+                p = paired_difference(common[m], common[best_other], clusters)
+                row.update({f"{metric}_diff": p["diff"], f"{metric}_diff_se": p["se"],
+                            f"{metric}_diff_se_cl": p["se_clustered"], f"{metric}_won": p["won"],
+                            f"{metric}_vs": best_other})
         rows.extend(out.values())
     return pd.DataFrame(rows)
 
@@ -304,8 +337,11 @@ def summary_markdown(summary: pd.DataFrame, metrics: Sequence[str] = ("rmse_eucl
         cols = [m for m in metrics if f"{m}_mean" in g and g[f"{m}_mean"].notna().any()]
         lines.append(f"### {ds} · split {split} · given {given}\n")
         head = ["method", *cols]
+        with_ref = REFERENCE_LEARNER in set(g["method"])
         if first in cols:
-            head.append(f"Δ{first} vs best other (± SE, folds won)")
+            head.append(f"Δ{first} vs {REFERENCE_LEARNER} (± SE clustered by "
+                        f"{'shape' if str(ds) == 'lasa' else 'user'}, folds won)" if with_ref
+                        else f"Δ{first} vs best other (± clustered SE, folds won)")
         lines.append("| " + " | ".join(head) + " |")
         lines.append("|" + "---|" * len(head))
         best = {m: g[f"{m}_mean"].min() for m in cols}
@@ -315,11 +351,17 @@ def summary_markdown(summary: pd.DataFrame, metrics: Sequence[str] = ("rmse_eucl
                 txt = f"{_fmt(r[f'{m}_mean'])} ± {_fmt(r[f'{m}_std'])}"
                 cells.append(f"**{txt}**" if np.isfinite(r[f"{m}_mean"]) and r[f"{m}_mean"] == best[m] else txt)
             if first in cols:
-                d = r.get(f"{first}_diff", np.nan)
-                n_ok = int(r["n"] - r["failed"])
-                cells.append("–" if not np.isfinite(d) else
-                             f"{d:+.3f} ± {_fmt(r[f'{first}_diff_se'])} vs {r[f'{first}_vs']} "
-                             f"({int(r[f'{first}_won'])}/{n_ok})")
+                n_common = int(r.get(f"{first}_n", 0))
+                if with_ref:
+                    d = r.get(f"{first}_ref", np.nan)
+                    cells.append("(reference)" if r["method"] == REFERENCE_LEARNER else "–" if not np.isfinite(d)
+                                 else f"{d:+.3f} ± {_fmt(r[f'{first}_ref_se_cl'])} "
+                                      f"({int(r[f'{first}_ref_won'])}/{n_common})")
+                else:
+                    d = r.get(f"{first}_diff", np.nan)
+                    cells.append("–" if not np.isfinite(d) else
+                                 f"{d:+.3f} ± {_fmt(r[f'{first}_diff_se_cl'])} vs {r[f'{first}_vs']} "
+                                 f"({int(r[f'{first}_won'])}/{n_common})")
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)

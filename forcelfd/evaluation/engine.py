@@ -37,7 +37,8 @@ method comparison and the benchmark — runs on :func:`cross_validate`.
     torque come from a centred filter and its onset from that filter, so it reads ~0.2 s of the future at
     10 Hz.  Kept to compare with.
 ``keypoint-times``
-    The paper's protocol: the normalised times of the held-out trial's key points (its simplification under
+    The paper's protocol, an **oracle**: it hands the learner the held-out trial's own simplification.  The
+    normalised times of the held-out trial's key points (its simplification under
     the reference configuration, scaled by a scaler fitted on the training trials); every learner is
     generated and scored at those times, and a learner that uses its query times as an observation sequence
     (the HMM, ``uses_keypoint_times``) uses them.  Under ``none`` and ``start`` such a learner generates its

@@ -1,0 +1,65 @@
+"""forcelfd.evaluation.statistics: clustered standard errors checked on cases with a known answer."""
+
+import numpy as np
+import pytest
+
+from forcelfd import ForceLfDError
+from forcelfd.evaluation.statistics import clustered_se, paired_difference
+
+
+def test_one_fold_per_cluster_is_the_usual_standard_error():
+    d = np.random.default_rng(0).normal(size=40)
+    assert clustered_se(d, range(40)) == pytest.approx(d.std(ddof=1) / np.sqrt(40))
+
+
+def test_identical_folds_within_a_cluster_count_once():
+    """Three folds per user that are copies of each other: the clustered SE is the SE of the 10 user values."""
+    users = np.random.default_rng(1).normal(size=10)
+    d = np.repeat(users, 3)
+    labels = np.repeat(np.arange(10), 3)
+    expect = np.sqrt(10 / 9 * np.sum((users - users.mean()) ** 2)) / 10
+    assert clustered_se(d, labels) == pytest.approx(expect)
+    assert clustered_se(d, labels) > d.std(ddof=1) / np.sqrt(d.size)  # the naive one is too small
+    assert np.isnan(clustered_se(d, np.zeros(30)))  # one cluster: no estimate
+
+
+def test_paired_difference_and_bad_input():
+    out = paired_difference([1.0, 2.0, 3.0, 5.0], [2.0, 2.0, 2.0, 2.0], ["u1", "u1", "u2", "u2"])
+    assert out["diff"] == pytest.approx(0.75) and out["won"] == 1 and out["n"] == 4 and out["clusters"] == 2
+    assert out["se"] == pytest.approx(np.std([-1, 0, 1, 3], ddof=1) / 2)
+    with pytest.raises(ForceLfDError, match="one length"):
+        clustered_se([1.0, 2.0], ["a"])
+    with pytest.raises(ForceLfDError, match="finite"):
+        clustered_se([1.0, np.nan], ["a", "b"])
+
+
+def _folds(values: dict[str, list[float]], users: list[str], errors: dict[str, list[int]] | None = None):
+    import pandas as pd
+
+    rows = []
+    for m, vals in values.items():
+        for i, v in enumerate(vals):
+            failed = i in (errors or {}).get(m, [])
+            rows.append({"dataset": "paper", "split": "loo", "given": "start", "method": m, "subset": "paper",
+                         "fold": i, "test_user": users[i], "error": "boom" if failed else "",
+                         "rmse_euclid_mm": float("nan") if failed else v})
+    return pd.DataFrame(rows)
+
+
+def test_summarise_compares_on_common_folds_against_the_named_reference():
+    from forcelfd.evaluation.benchmark import summarise
+
+    users = ["u1", "u1", "u2", "u2", "u3", "u3"]
+    folds = _folds({"mean": [3, 3, 4, 4, 5, 5], "promp": [2, 2, 4, 4, 4, 4], "bad": [9, 1, 1, 1, 1, 1]}, users,
+                   errors={"bad": [0]})
+    s = summarise(folds, metrics=("rmse_euclid_mm",)).set_index("method")
+    # every learner on the 5 folds all completed: fold 0 (where "bad" failed) is left out for all
+    assert s.loc["mean", "rmse_euclid_mm_n"] == 5 and s.loc["bad", "failed"] == 1
+    assert s.loc["mean", "rmse_euclid_mm_mean"] == pytest.approx(np.mean([3, 4, 4, 5, 5]))
+    assert s.loc["bad", "rmse_euclid_mm_mean"] == pytest.approx(1.0)  # not 2.33 from its own folds
+    d = np.array([2, 4, 4, 4, 4]) - np.array([3, 4, 4, 5, 5])
+    assert s.loc["promp", "rmse_euclid_mm_ref"] == pytest.approx(d.mean())
+    assert s.loc["promp", "rmse_euclid_mm_ref_se_cl"] == pytest.approx(clustered_se(d, users[1:]))
+    assert s.loc["promp", "rmse_euclid_mm_ref_won"] == 3
+    assert np.isnan(s.loc["mean", "rmse_euclid_mm_ref"])  # the reference itself
+    assert s.loc["promp", "rmse_euclid_mm_vs"] == "bad"  # the best other, kept for the rank
