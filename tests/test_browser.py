@@ -160,7 +160,9 @@ def jupyter(tmp_path):
     env.pop("FORCELFD_QUICK", None)  # as a person's JupyterLab (the explorer does not depend on it)
     port, token = _free_port(), secrets.token_hex(16)
     log = tmp_path / "jupyter.log"
-    cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--allow-root", "--ServerApp.ip=127.0.0.1",
+    # as the README says to start it: with the repository's config, whose save hook strips outputs
+    cmd = [sys.executable, "-m", "jupyter", "lab", f"--config={REPO / 'jupyter_server_config.py'}",
+           "--no-browser", "--allow-root", "--ServerApp.ip=127.0.0.1",
            f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
            f"--ServerApp.root_dir={root}", "--LabApp.expose_app_in_browser=True"]
     with open(log, "wb") as fh:
@@ -327,4 +329,19 @@ def test_explorer_in_jupyterlab_with_chromium(browser_tools, jupyter, chrome):  
     assert driver.save_screenshot(str(SCREENSHOT))
     assert _snapshot() == before, "running the explorer notebook changed committed files under figures/ or data/raw"
     assert sorted(p.name for p in root.iterdir() if not p.name.startswith(".")) == [NOTEBOOK.name]
+
+    # save, as a person (or autosave) does: the file must stay the committed notebook, outputs stripped
+    saved_before = (root / NOTEBOOK.name).stat().st_mtime_ns
+    driver.execute_script(_PANEL + "app.shell.activateById(panel.id); app.commands.execute('docmanager:save'); "
+                          "return true;")
+    _wait(driver, lambda: (root / NOTEBOOK.name).stat().st_mtime_ns != saved_before, CHANGE_TIMEOUT_S,
+          "JupyterLab to save the notebook")
+    saved, committed = (json.loads(p.read_text(encoding="utf-8")) for p in (root / NOTEBOOK.name, NOTEBOOK))
+    assert saved["metadata"] == committed["metadata"], saved["metadata"]
+    def cells(nb):
+        return [(c["cell_type"], "".join(c["source"]), c.get("metadata"), c.get("outputs"), c.get("execution_count"))
+                for c in nb["cells"]]
+
+    assert cells(saved) == cells(committed), "JupyterLab's save wrote outputs or metadata into the notebook"
+    assert driver.execute_script(_STATE)["executed"] == 4  # the outputs are still on screen
     print(f"browser test: {time.monotonic() - t0:.1f} s; screenshot {SCREENSHOT}")

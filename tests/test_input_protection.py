@@ -142,3 +142,26 @@ def test_repository_inputs_exist_in_this_checkout():
     for rel in ("data/raw", "notebooks", "results", "figures", "README.md", "forcelfd"):
         assert str(REPO / rel) in roles, rel
         assert (REPO / rel).exists(), rel
+
+
+def test_results_csvs_cannot_run_as_spreadsheet_formulas(tmp_path, capsys):
+    """A trial named =HYPERLINK(...) is written with a leading quote; negative numbers stay numbers."""
+    import pandas as pd
+
+    from forcelfd.core.outputs import spreadsheet_safe
+
+    folder = write_folder(tmp_path / "ds", {"=1+2.csv": synthetic_csv(seed=1), "@SUM(A1).csv": synthetic_csv(seed=2),
+                                            "c.csv": synthetic_csv(seed=3)})
+    names = {d.name for d in load_demonstrations(folder)}
+    assert {"=1+2", "@SUM(A1)"} <= names, names
+    out = tmp_path / "r.csv"
+    assert main(["evaluate", str(folder), "--protocol", "loo", "--methods", "mean", "--out", str(out)]) == 0, \
+        capsys.readouterr().err
+    text = out.read_text()
+    assert "'=1+2" in text and "'@SUM(A1)" in text
+    assert not any(c.startswith(("=", "+", "@")) for line in text.splitlines() for c in line.split(","))
+    df = pd.DataFrame({"name": ["=1+1", "-x", "+y", "@z", "ok", "a-b"], "v": [-1.5, 2, 3, 4, 5, 6]})
+    safe = spreadsheet_safe(df)
+    assert safe["name"].tolist() == ["'=1+1", "'-x", "'+y", "'@z", "ok", "a-b"] and safe["v"].tolist()[0] == -1.5
+    numeric = pd.DataFrame({"x": [-1.0, 2.0]})
+    assert spreadsheet_safe(numeric) is numeric

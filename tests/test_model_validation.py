@@ -205,3 +205,49 @@ def test_fuzz_resigned_model(saved, tmp_path, edit_list):
         _finite_output(model)
     except ForceLfDError as exc:  # a loadable model whose sequence cannot be decoded: a clean, named error
         assert str(exc).startswith(f"{path}: "), exc
+
+
+def _bomb(tmp_path, model_file, member="codes.npy", size=60 << 20):
+    """The model file with one member replaced by ``size`` bytes of zeros, deflated (~1000-fold)."""
+    import zipfile
+
+    out = tmp_path / "bomb.npz"
+    with zipfile.ZipFile(model_file) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            data = bytes(size) if info.filename == member else src.read(info.filename)
+            dst.writestr(info.filename, data)
+    return out
+
+
+def test_a_zip_bomb_is_refused_from_the_directory_without_decompressing(saved, tmp_path):
+    import tracemalloc
+
+    import forcelfd.method.model_io as mio
+
+    bomb = _bomb(tmp_path, saved)
+    assert bomb.stat().st_size < 1 << 20  # under 1 MiB on disk, 60 MiB decompressed
+    tracemalloc.start()
+    with pytest.raises(ForceLfDError, match="compressed .*-fold"):
+        ForceLfD.load(bomb)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 8 << 20, f"{peak / 2**20:.0f} MiB allocated before refusing"
+    budget = mio.MODEL_MEMORY_BUDGET
+    try:
+        mio.MODEL_MEMORY_BUDGET = 10 << 20
+        with pytest.raises(ForceLfDError, match="MiB decompressed, more than the 10 MiB"):
+            ForceLfD.load(bomb)
+    finally:
+        mio.MODEL_MEMORY_BUDGET = budget
+
+
+def test_an_archive_with_an_extra_member_is_not_a_model(saved, tmp_path):
+    import shutil
+    import zipfile
+
+    odd = tmp_path / "odd.npz"
+    shutil.copy(saved, odd)
+    with zipfile.ZipFile(odd, "a") as z:
+        z.writestr("payload.npy", b"x")
+    with pytest.raises(ForceLfDError, match="unexpected or repeated member.*payload.npy"):
+        ForceLfD.load(odd)

@@ -107,24 +107,35 @@ def test_cli_reproduce_exits_non_zero_naming_notebook_and_cell(tmp_path, monkeyp
 
 def test_reproduce_jobs_runs_them_at_once_and_stops_at_a_failure(tmp_path):
     """Two at once (worker processes); at a failure the queued notebooks are not started, the running ones
-    finish, the error names the notebook and cell, and the caller's working directory is unchanged."""
+    finish, the error names the notebook and cell, and the caller's working directory is unchanged.
+
+    The notebooks wait for each other through marker files (not sleeps), so the test does not depend on how
+    fast kernels start on a loaded machine: 01 ends only once 02 runs (they overlap), 03 starts when 01 ends and
+    fails, and 02 ends 5 s after 03 has run (03's failure reaches the parent within that: 04, queued, never
+    starts)."""
     src = tmp_path / "nbs"
     src.mkdir()
-    for i, sleep in ((1, 0.5), (2, 5.0)):  # each records when it ran; with two jobs they overlap
-        _write_nb(src / f"0{i}_nb.ipynb", [f"out = {str(tmp_path)!r}",
-                                          f"import time, pathlib\nt0 = time.time(); time.sleep({sleep})\n"
-                                          f"pathlib.Path(out, '0{i}').write_text(f'{{t0}} {{time.time()}}')"])
-    _write_nb(src / "03_bad.ipynb", ["x = 1", "assert x == 2"])  # starts when 01 ends, fails while 02 runs
-    _write_nb(src / "04_late.ipynb", [f"out = {str(tmp_path)!r}", "import pathlib\npathlib.Path(out, '04').touch()"])
+    wait = ("import pathlib, time\ndef wait_for(name):\n    t0 = time.time()\n"
+            f"    while not pathlib.Path({str(tmp_path)!r}, name).exists():\n"
+            "        assert time.time() - t0 < 120, f'{name} never appeared'\n        time.sleep(0.05)\n")
+    mark = f"pathlib.Path({str(tmp_path)!r}, {{!r}}).touch()"
+    _write_nb(src / "01_nb.ipynb", ["x = 0", wait + mark.format("01-start") + "\nwait_for('02-start')\n"
+                                    + mark.format("01-end")])
+    _write_nb(src / "02_nb.ipynb", ["grace = 5.0", wait + mark.format("02-start")
+                                    + "\nwait_for('03')\ntime.sleep(grace)\n" + mark.format("02-end")])
+    _write_nb(src / "03_bad.ipynb", ["x = 1", wait + mark.format("03") + "\nassert x == 2"])
+    _write_nb(src / "04_late.ipynb", ["x = 0", wait + mark.format("04")])
     here = os.getcwd()
     with pytest.raises(ForceLfDError, match=r"03_bad.ipynb: cell 1 \(0-based.*AssertionError"):
         reproduce(tmp_path / "out", jobs=2, progress=False, folder=src)
     assert os.getcwd() == here
-    spans = {i: [float(v) for v in (tmp_path / f"0{i}").read_text().split()] for i in (1, 2)}
-    assert spans[1][0] < spans[2][1] and spans[2][0] < spans[1][1], f"not run at once: {spans}"
+    assert all((tmp_path / m).exists() for m in ("01-end", "02-end", "03"))  # 01 and 02 ran at once; 02 finished
     assert not (tmp_path / "04").exists(), "a notebook queued behind the failure was started"
-    res = reproduce(tmp_path / "out", only="01,04", jobs=2, progress=False, folder=src)
-    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "04_late.ipynb"]  # reported in numerical order
+    for m in ("01-start", "01-end", "02-start", "02-end", "03"):
+        (tmp_path / m).unlink()
+    (tmp_path / "03").touch()  # 02 may finish at once now
+    res = reproduce(tmp_path / "out", only="01,02", jobs=2, progress=False, folder=src, parameters={"grace": 0.0})
+    assert [n for n, _ in res["notebooks"]] == ["01_nb.ipynb", "02_nb.ipynb"]  # reported in numerical order
     with pytest.raises(ForceLfDError, match="jobs must be a positive integer"):
         reproduce(tmp_path / "out", jobs=0, progress=False, folder=src)
 

@@ -220,9 +220,10 @@ def _learner_names() -> tuple[str, ...]:
 
 def _write_csv(df, path: str | Path, float_format: str = "%.6g") -> None:
     from ..core.atomic import atomic_write
+    from ..core.outputs import spreadsheet_safe
 
     with atomic_write(path, "w", newline="", encoding="utf-8") as fh:
-        df.to_csv(fh, index=False, float_format=float_format)
+        spreadsheet_safe(df).to_csv(fh, index=False, float_format=float_format)
 
 
 # ------------------------------------------------------------------ subcommands

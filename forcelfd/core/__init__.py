@@ -14,8 +14,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         'atomic': ['atomic_write', 'output_target'],
         'checks': ['MAX_LISTED', 'brief', 'finite_number', 'listing', 'not_a_regular_file', 'require_regular_file'],
         'errors': ['ForceLfDError', 'strict_keywords'],
-        'jsonio': ['MAX_DEPTH', 'jsonable', 'loads', 'nesting_depth'],
-        'outputs': ['check_inputs', 'check_output'],
+        'jsonio': ['MAX_DEPTH', 'MAX_INT_DIGITS', 'jsonable', 'loads', 'nesting_depth'],
+        'outputs': ['FORMULA_PREFIXES', 'check_inputs', 'check_output', 'spreadsheet_safe'],
         'parallel': ['DASK_CONNECT_TIMEOUT', 'dask_client', 'parallel_map'],
         'paths': [
             'QUICK_ENV', 'QUICK_OUT_ENV', 'figures_dir', 'processed_dir', 'quick_mode', 'raw_data_dir', 'repo_root',

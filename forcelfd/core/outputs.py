@@ -31,7 +31,7 @@ from pathlib import Path
 from .atomic import output_target
 from .errors import ForceLfDError
 
-__all__ = ["check_inputs", "check_output"]
+__all__ = ["FORMULA_PREFIXES", "check_inputs", "check_output", "spreadsheet_safe"]
 
 
 def _real(path: str | os.PathLike[str]) -> Path:
@@ -169,3 +169,20 @@ def check_inputs(inputs: Iterable[tuple[str, str | os.PathLike[str] | None]]) ->
             kind = _kind(path)
             if kind is not None:
                 raise ForceLfDError(f"{path}: is {kind}{via}, not a regular file; expected the {role}")
+
+
+#: First characters that make a spreadsheet read a CSV cell as a formula (OWASP "CSV injection").
+FORMULA_PREFIXES = ("=", "+", "-", "@", "\t", "\r")
+
+
+def spreadsheet_safe(df):
+    """A copy of the DataFrame ``df`` whose text cells cannot run as spreadsheet formulas: a string that begins
+    with one of :data:`FORMULA_PREFIXES` (a trial named ``=HYPERLINK(...)``) gets a leading ``'``, as the OWASP
+    guidance recommends; numbers (a negative RMSE difference) and other strings are left as they are."""
+    text = [c for c in df.columns if df[c].dtype == object or str(df[c].dtype) in ("string", "str")]
+    if not text:  # a numeric table (a generated reference) is returned as it is, not copied
+        return df
+    out = df.copy()
+    for col in text:
+        out[col] = out[col].map(lambda v: "'" + v if isinstance(v, str) and v.startswith(FORMULA_PREFIXES) else v)
+    return out

@@ -9,11 +9,11 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=['benchmark', 'claims', 'compare', 'engine', 'experiments', 'grids', 'sensitivity'],
+    submodules=['benchmark', 'claims', 'compare', 'engine', 'experiments', 'grids', 'sensitivity', 'statistics'],
     submod_attrs={
         'benchmark': [
-            'DATASETS', 'LASA_CONFIG', 'SUMMARY_METRICS', 'benchmark_metrics', 'load_dataset', 'run_benchmark',
-            'summary_markdown', 'write_benchmark',
+            'DATASETS', 'LASA_CONFIG', 'REFERENCE_LEARNER', 'SUMMARY_METRICS', 'benchmark_metrics', 'load_dataset',
+            'run_benchmark', 'summary_markdown', 'write_benchmark',
         ],
         'claims': ['PAPER_CLAIMS', 'check_claims', 'order_agreement', 'paper_reductions', 'reduction_from_pct'],
         'compare': [
@@ -36,5 +36,6 @@ __getattr__, __dir__, __all__ = _lazy.attach(
             'one_at_a_time', 'value_text',
         ],
         'sensitivity': ['oat_summary', 'parameter_effects'],
+        'statistics': ['clustered_se', 'paired_difference'],
     },
 )

@@ -370,6 +370,7 @@ def summary_markdown(summary: pd.DataFrame, metrics: Sequence[str] = ("rmse_eucl
 def write_benchmark(out: str | Path, folds: pd.DataFrame, summary: pd.DataFrame | None = None) -> list[Path]:
     """Write ``folds.csv``, ``summary.csv`` and ``summary.md`` into the folder ``out`` (atomically each)."""
     from ..core.atomic import atomic_write
+    from ..core.outputs import spreadsheet_safe
 
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -378,9 +379,9 @@ def write_benchmark(out: str | Path, folds: pd.DataFrame, summary: pd.DataFrame 
     summary = summarise(folds) if summary is None else summary
     paths = [out / "folds.csv", out / "summary.csv", out / "summary.md"]
     with atomic_write(paths[0], "w", newline="", encoding="utf-8") as fh:
-        folds.to_csv(fh, index=False, float_format="%.6g")
+        spreadsheet_safe(folds).to_csv(fh, index=False, float_format="%.6g")
     with atomic_write(paths[1], "w", newline="", encoding="utf-8") as fh:
-        summary.to_csv(fh, index=False, float_format="%.6g")
+        spreadsheet_safe(summary).to_csv(fh, index=False, float_format="%.6g")
     with atomic_write(paths[2], "w", encoding="utf-8") as fh:
         fh.write(summary_markdown(summary))
     return paths

@@ -26,19 +26,19 @@ __getattr__, __dir__, __all__ = _lazy.attach(
             'estimate', 'log_likelihood_of_path', 'viterbi',
         ],
         'learner': [
-            'DEFAULT_N_POINTS', 'GIVEN', 'Query', 'TrajectoryLearner', 'blend_start', 'check_start', 'check_tau',
-            'query_for', 'select_columns',
+            'DEFAULT_N_POINTS', 'GIVEN', 'Query', 'START_MEASURED', 'TrajectoryLearner', 'blend_start', 'check_start',
+            'check_tau', 'query_for', 'select_columns',
         ],
         'model_io': [
-            'ARRAYS', 'HEADER_KEYS', 'MAX_ABS_VALUE', 'MODEL_FORMAT', 'MODEL_FORMAT_VERSION', 'checksum',
-            'read_model_file', 'validate_saved_model', 'write_model_file',
+            'ARRAYS', 'HEADER_KEYS', 'MAX_ABS_VALUE', 'MAX_COMPRESSION_RATIO', 'MODEL_FORMAT', 'MODEL_FORMAT_VERSION',
+            'MODEL_MEMORY_BUDGET', 'checksum', 'read_model_file', 'validate_saved_model', 'write_model_file',
         ],
         'observations': ['default_n_time_groups', 'digital_sequence', 'time_symbols'],
         'pipeline': ['ForceLfD', 'KeyPoints'],
         'preprocessing': [
             'MAX_DURATION_S', 'MAX_FILTER_WINDOW', 'MAX_SAMPLE_COUNT', 'PreprocessConfig', 'REFERENCE_RATE_HZ',
-            'contact_segment', 'crop_contact', 'ensure_preprocessed', 'follow_rate', 'moving_average',
-            'normalised_time', 'preprocess', 'to_platform_frame', 'with_velocity',
+            'causal_start', 'contact_segment', 'crop_contact', 'ensure_preprocessed', 'follow_rate', 'moving_average',
+            'normalised_time', 'preprocess', 'to_platform_frame', 'trailing_average', 'with_velocity',
         ],
         'presets': [
             'ABLATION_STEPS', 'DEFAULT_VARIANT', 'EXPERIMENTS', 'Experiment', 'VARIANTS', 'check_variant',

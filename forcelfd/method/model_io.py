@@ -45,7 +45,8 @@ from ..data.types import MAGNITUDES, magnitude_of
 from .config import MAX_TIME_GROUPS, PipelineConfig
 
 __all__ = ["ARRAYS", "HEADER_KEYS", "MAX_ABS_VALUE", "MODEL_FORMAT", "MODEL_FORMAT_VERSION", "checksum",
-           "read_model_file", "validate_saved_model", "write_model_file"]
+           "read_model_file", "validate_saved_model", "write_model_file", "MAX_COMPRESSION_RATIO",
+           "MODEL_MEMORY_BUDGET"]
 
 MODEL_FORMAT = "forcelfd-model"
 MODEL_FORMAT_VERSION = 1
@@ -323,6 +324,45 @@ def write_model_file(path: str | os.PathLike[str], header: Mapping, arrays: Mapp
     return path
 
 
+#: Most bytes a model file's members may hold once decompressed (the sum of the sizes the zip directory
+#: declares; Python's zipfile never decompresses a member beyond its declared size).  A model of a million
+#: states and 12 features holds ~200 MB; the 1 MB "zip bomb" that made forcelfd allocate 1.13 GB before its
+#: checksum failed is refused here without decompressing anything.
+MODEL_MEMORY_BUDGET = 1 << 30
+#: Largest compression ratio of a member over 1 MiB: forcelfd's arrays compress 1-20 fold (measured on the models
+#: of the embedded and own-recording data); a zip bomb's deflate stream compresses ~1000 fold.
+MAX_COMPRESSION_RATIO = 200
+
+
+def _check_archive(path) -> None:
+    """Refuse, from the zip directory alone, an archive with members forcelfd never writes, or whose declared
+    sizes exceed :data:`MODEL_MEMORY_BUDGET` or :data:`MAX_COMPRESSION_RATIO`."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            infos = zf.infolist()
+    except (zipfile.BadZipFile, OSError, ValueError) as exc:
+        raise ForceLfDError(f"{path}: not a readable forcelfd model file ({type(exc).__name__}: {exc})") from None
+    allowed = {"header.npy", *(f"{a}.npy" for a in _ARRAYS)}
+    names = [i.filename for i in infos]
+    odd = sorted({n for n in names if n not in allowed or names.count(n) > 1})
+    if odd:
+        raise ForceLfDError(f"{path}: not a readable forcelfd model file (unexpected or repeated member(s) "
+                            f"{', '.join(map(repr, odd[:5]))}; model files are written by 'forcelfd train' or "
+                            "ForceLfD.save)")
+    total = sum(i.file_size for i in infos)
+    if total > MODEL_MEMORY_BUDGET:
+        raise ForceLfDError(f"{path}: the model file's arrays would take {total / 2**20:,.0f} MiB decompressed, "
+                            f"more than the {MODEL_MEMORY_BUDGET / 2**20:,.0f} MiB a forcelfd model may; refusing to "
+                            "read it")
+    for i in infos:
+        if i.file_size > (1 << 20) and i.file_size > MAX_COMPRESSION_RATIO * max(i.compress_size, 1):
+            ratio = i.file_size / max(i.compress_size, 1)
+            raise ForceLfDError(f"{path}: member {i.filename!r} is compressed {ratio:,.0f}-fold, more than a model's "
+                                f"arrays ever are ({MAX_COMPRESSION_RATIO}); refusing to decompress it")
+
+
 def read_model_file(path: str | os.PathLike[str]):
     """Read and verify a model file: ``(header, arrays, path)`` with the checksum checked and every value
     validated (:func:`validate_saved_model`).
@@ -351,6 +391,7 @@ def read_model_file(path: str | os.PathLike[str]):
     if magic != b"PK\x03\x04":  # every .npz is a zip archive; numpy would call anything else "pickled data"
         raise ForceLfDError(f"{path}: not a readable forcelfd model file (not an .npz archive; model files are "
                             "written by 'forcelfd train' or ForceLfD.save)")
+    _check_archive(path)  # sizes from the zip directory, before anything is decompressed
     try:
         # the file is opened here: np.load(path) leaks its own handle when the archive is damaged (BadZipFile)
         with path.open("rb") as fh, np.load(fh, allow_pickle=False) as z:

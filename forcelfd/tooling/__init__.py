@@ -9,13 +9,14 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=['bench', 'notebook_runner', 'readme', 'reproduce', 'sweep'],
+    submodules=['bench', 'jupyter', 'notebook_runner', 'readme', 'reproduce', 'sweep'],
     submod_attrs={
         'bench': [
             'BenchRow', 'CASES', 'Sizes', 'TEST_COMMAND', 'digital_observations', 'format_table', 'machine_info',
             'nd_line_distance', 'paper_like_demos', 'read_rows', 'record_markdown', 'run_suite', 'smooth_plus_noise',
             'suite_record',
         ],
+        'jupyter': ['KERNELSPEC', 'clean_notebook', 'pre_save_hook'],
         'notebook_runner': [
             'NotebookCellError', 'QuietKernelManager', 'execute_notebook', 'notebook_parameters', 'read_notebook',
             'source_cell_index',

@@ -31,6 +31,7 @@ from ..core import jsonio
 from ..core.atomic import atomic_write
 from ..core.errors import ForceLfDError
 from ..core.jsonio import jsonable
+from ..core.outputs import spreadsheet_safe
 from ..core.parallel import parallel_map
 from ..evaluation.grids import MAX_GRID_RUNS, cell_value, check_grid, combinations, is_scalar, value_text
 from .notebook_runner import NotebookCellError, execute_notebook, notebook_parameters
@@ -78,7 +79,7 @@ def _write_json(path: Path, data: Mapping) -> None:
 
 def _write_csv(df: pd.DataFrame, path: Path) -> None:
     with atomic_write(path, "w", newline="", encoding="utf-8") as fh:
-        df.to_csv(fh, index=False)
+        spreadsheet_safe(df).to_csv(fh, index=False)
 
 
 def _sha256(path: Path) -> str:
