@@ -110,3 +110,20 @@ def test_the_subpackages_are_the_layers_of_the_contract():
     on_disk = sorted(p.name for p in PKG.iterdir() if (p / "__init__.py").is_file())
     assert on_disk == sorted(forcelfd.SUBPACKAGES)
     assert sorted(p.name for p in PKG.glob("*.py")) == ["__init__.py", "__main__.py"]  # nothing left flat
+
+
+def test_every_public_name_of_a_module_is_reexported_by_its_subpackage():
+    """A subpackage's ``__init__`` lists every name of its modules' ``__all__`` (loaded lazily), except a name
+    that is also a submodule's (``method.simplify``) or that two modules define differently."""
+    import importlib
+
+    import forcelfd
+
+    skipped = {("method", "MAX_SYMBOLS"), ("evaluation", "summarise")}  # two different objects of one name
+    for pkg in forcelfd.SUBPACKAGES:
+        sub = importlib.import_module(f"forcelfd.{pkg}")
+        modules = {p.stem for p in (PKG / pkg).glob("*.py") if not p.stem.startswith("_")}
+        for mod in sorted(modules):
+            names = getattr(importlib.import_module(f"forcelfd.{pkg}.{mod}"), "__all__", [])
+            missing = [n for n in names if n not in sub.__all__ and n not in modules and (pkg, n) not in skipped]
+            assert not missing, f"forcelfd.{pkg} does not re-export {missing} of its module {mod}"

@@ -258,7 +258,9 @@ def _config(args):
     return cfg, variant, named
 
 
-def cmd_train(args) -> int:
+def _prepared(args):
+    """``train``'s and ``evaluate``'s common start: the dataset, the configuration (said on stdout) fitted to the
+    data (notes on stderr), and the demonstrations preprocessed with it; returns ``(config, demos)``."""
     from ..method.pipeline import ForceLfD
 
     demos = _load(args.data_dir, args.skip_bad)
@@ -266,7 +268,13 @@ def cmd_train(args) -> int:
     print(_used(args, applied, named))
     cfg = _fit_to_data(cfg, demos, named)
     demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
-    demos = _skip_lacking(cfg, demos, args.skip_bad)
+    return cfg, _skip_lacking(cfg, demos, args.skip_bad)
+
+
+def cmd_train(args) -> int:
+    from ..method.pipeline import ForceLfD
+
+    cfg, demos = _prepared(args)
     model = ForceLfD(cfg)
     model.fit(demos)
     model.save(args.out)
@@ -315,14 +323,7 @@ def _used(args, variant_applied: str, named=frozenset()) -> str:
 
 
 def cmd_evaluate(args) -> int:
-    from ..method.pipeline import ForceLfD
-
-    demos = _load(args.data_dir, args.skip_bad)
-    cfg, applied, named = _config(args)
-    print(_used(args, applied, named))
-    cfg = _fit_to_data(cfg, demos, named)
-    demos = _preprocess_all(ForceLfD(cfg), demos, args.skip_bad)
-    demos = _skip_lacking(cfg, demos, args.skip_bad)
+    cfg, demos = _prepared(args)
     if args.methods:
         from ..evaluation.compare import compare_methods, summarise
         from ..evaluation.engine import check_every_method_ran
