@@ -6,7 +6,7 @@ weight, simplify with N-dimensional Douglas–Peucker, quantise key points into 
 HMM (states = codebook entries, observations = discretised normalised time), decode with Viterbi.
 
 The package is one subpackage per layer, bottom to top (``tests/test_layers.py`` holds the order with
-import-linter): ``core`` -> ``data`` -> ``metrics`` -> ``method`` -> ``learners`` -> ``evaluation`` ->
+import-linter): ``core`` -> ``data`` -> ``metrics`` -> ``method`` -> ``learners`` | ``playback`` -> ``evaluation`` ->
 ``analysis``, ``plots`` -> ``explorer`` -> ``tooling`` -> ``cli``.  The names a user starts from are here; they
 and the subpackages load on first use (PEP 562), so ``import forcelfd`` and every command-line call load only
 what they need.
@@ -41,8 +41,8 @@ _EXPORTS: dict[str, str] = {
     "visvalingam_whyatt": "method.simplify",
 }
 #: The subpackages, bottom layer first.
-SUBPACKAGES = ("core", "data", "metrics", "method", "learners", "evaluation", "analysis", "plots", "explorer",
-               "tooling", "cli")
+SUBPACKAGES = ("core", "data", "metrics", "method", "learners", "playback", "evaluation", "analysis", "plots",
+               "explorer", "tooling", "cli")
 __all__ = [
     "Codebook",
     "Demonstration",
@@ -69,6 +69,7 @@ __all__ = [
     "load_lasa",
     "method",
     "metrics",
+    "playback",
     "plots",
     "preprocess",
     "simulate_dataset",
@@ -77,7 +78,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
-    from . import analysis, cli, core, data, evaluation, explorer, learners, method, metrics, plots, tooling
+    from . import analysis, cli, core, data, evaluation, explorer, learners, method, metrics, playback, plots, tooling
     from .core.errors import ForceLfDError
     from .data.folder import load_demonstrations
     from .data.lasa import lasa_shapes, load_lasa

@@ -429,6 +429,38 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_playback(args) -> int:
+    """Execute a reference CSV (``forcelfd generate``'s, or a trial's) on the simulated stylus."""
+    import json
+
+    import pandas as pd
+
+    from ..core.atomic import atomic_write
+    from ..data.folder import load_metadata
+    from ..playback import SceneConfig, play, reference_from, scores
+
+    try:
+        frame = pd.read_csv(args.reference)
+    except (OSError, ValueError) as exc:
+        raise ForceLfDError(f"{args.reference}: cannot read the reference CSV ({exc})") from None
+    meta = load_metadata(Path(args.data_dir) if args.data_dir else _raw_dir())
+    ref = reference_from(frame, None if args.force_frame == "platform" else meta.sensor_to_platform)
+    cfg = SceneConfig(obstacle=not args.flat)
+    achieved = play(ref, cfg)
+    result = {"robot": args.robot, "scene": cfg.to_dict(), **scores(achieved, ref, cfg),
+              "steps": int(achieved.attrs["steps"])}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(achieved.assign(contact=achieved["contact"].astype(int)), out / "achieved.csv", float_format="%.10g")
+    with atomic_write(out / "scores.json", "w", encoding="utf-8") as fh:
+        json.dump(result, fh, indent=2)
+        fh.write("\n")
+    print(f"{args.robot}: contact kept on {result['contact_kept_pct']:.1f} % of the reference's contact samples, "
+          f"normal force RMSE {result['normal_force_rmse_n']:.3f} N, tracking {result['tracking_rmse_mm']:.2f} mm "
+          f"(achievable in this simulation); wrote {out / 'achieved.csv'} and {out / 'scores.json'}")
+    return 0
+
+
 def cmd_bench(args) -> int:
     from ..tooling.bench import format_table, machine_info, rows_to_frame, run_suite, select_cases
 
@@ -589,6 +621,22 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, help="folder for folds.csv, summary.csv and summary.md")
     s.set_defaults(func=cmd_benchmark, out_kind="folder", inputs={},
                    implicit_inputs=lambda args: [("dataset folder", _raw_dir())])
+
+    s = sub.add_parser("playback", help="execute a reference on a simulated robot (MuJoCo) and score the contact")
+    s.add_argument("reference", metavar="REFERENCE_CSV",
+                   help="t [s], x, y, z [mm] (platform frame) and fx, fy, fz [N]: what 'forcelfd generate' writes")
+    s.add_argument("--robot", choices=["stylus"], default="stylus",
+                   help="the simulated robot: 'stylus', a rigid tip on a Cartesian impedance mount (the only one so "
+                        "far)")
+    s.add_argument("--data", dest="data_dir", default=None, metavar="DATA_DIR",
+                   help="dataset folder whose metadata.json gives the sensor->platform rotation of the force "
+                        "(default the embedded data/raw)")
+    s.add_argument("--force-frame", choices=["sensor", "platform"], default="sensor",
+                   help="the frame of the reference's force (default sensor, as generate writes it)")
+    s.add_argument("--flat", action="store_true", help="a flat platform, without the simulator's obstacle")
+    s.add_argument("--out", required=True, help="folder for achieved.csv and scores.json")
+    s.set_defaults(func=cmd_playback, out_kind="folder", inputs={"reference": "reference CSV",
+                                                                 "data_dir": "dataset folder"})
 
     s = sub.add_parser("bench", help="run the speed benchmarks against rdp, hmmlearn and the speed targets")
     s.add_argument("--quick", action="store_true", help="small sizes (seconds, for CI) instead of the full suite")

@@ -1,0 +1,17 @@
+"""Close the loop: a simulated robot (MuJoCo) executes a reference and the contact it achieves is scored.
+
+:func:`play` follows a reference with a stylus on the simulator's platform and obstacle; :func:`scores` says
+whether it kept contact and pressed as demonstrated.  Achievable in this simulation, not physical truth: the
+contact parameters and gains are :class:`SceneConfig`'s, the same for every reference.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submodules=["run", "scene"],
+    submod_attrs={
+        "run": ["CONTACT_ON_N", "play", "reference_from", "scores"],
+        "scene": ["SceneConfig", "scene_xml", "surface_height", "surface_normal"],
+    },
+)

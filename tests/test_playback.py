@@ -1,0 +1,86 @@
+"""forcelfd.playback: the stylus on the simulated platform (MuJoCo), checked on cases with a known answer."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import RAW
+from forcelfd import ForceLfDError, load_demonstrations, preprocess
+from forcelfd.cli.commands import main
+from forcelfd.playback import SceneConfig, play, reference_from, scores
+
+pytest.importorskip("mujoco")
+
+
+def _constant(force_n: float, seconds: float = 2.0, xy=(100.0, 50.0)) -> pd.DataFrame:
+    t = np.arange(0.0, seconds, 0.01)
+    n = len(t)
+    return pd.DataFrame({"t": t, "x": np.full(n, xy[0]), "y": np.full(n, xy[1]), "z": np.zeros(n),
+                         "fx": 0.0, "fy": 0.0, "fz": np.full(n, -force_n)})
+
+
+@pytest.mark.parametrize("force", [1.5, 3.0, 6.0])
+def test_a_constant_force_on_a_flat_platform_converges_to_that_force(force):
+    """Steady state: the fed-forward force less the normal spring's pull, k_z times the contact's penetration
+    (the tip sinks 0.3-0.4 mm into MuJoCo's contact): within 6 % of the commanded force, less at larger forces."""
+    cfg = SceneConfig(obstacle=False)
+    ref = _constant(force)
+    run = play(ref, cfg)
+    last = run.iloc[-100:]  # the last second
+    depth_m = -last["z"].mean() / 1000.0  # the contact point below the platform surface
+    assert last["normal_n"].mean() == pytest.approx(force - cfg.stiffness_n_m[2] * depth_m, abs=0.005)
+    assert abs(last["normal_n"].mean() - force) / force < 0.06
+    assert last["normal_n"].std() < 0.01  # no chatter
+    s = scores(run, ref, cfg)
+    assert s["contact_kept_pct"] == 100.0 and s["normal_force_rmse_n"] < 0.15  # the offset above, and no spike
+    assert s["tracking_rmse_mm"] < 0.5  # it stays where it was told, 0.3-0.4 mm into the contact
+
+
+def test_the_tip_lifts_off_when_the_reference_force_is_zero_and_the_target_above():
+    cfg = SceneConfig(obstacle=False)
+    ref = _constant(0.0)
+    ref["z"] = 5.0  # 5 mm above the platform, no force: free space
+    run = play(ref, cfg)
+    assert not run["contact"].any() and run["z"].iloc[-1] == pytest.approx(5.0, abs=0.05)
+
+
+def test_replaying_demonstrations_keeps_contact_and_presses_as_demonstrated():
+    """The ceiling on four embedded trials: every contact sample kept, the normal force within 0.7 N RMS (the
+    whole set: README)."""
+    for d in load_demonstrations(RAW)[:4]:
+        p = preprocess(d)
+        ref = reference_from(pd.DataFrame(p.values, columns=p.columns).assign(t=p.t), p.meta["sensor_to_platform"])
+        s = scores(play(ref), ref)
+        assert s["contact_kept_pct"] == 100.0, (p.name, s)
+        assert s["normal_force_rmse_n"] < 0.7 and s["tracking_rmse_mm"] < 2.5, (p.name, s)
+
+
+def test_bad_references_and_settings_are_named():
+    ref = _constant(3.0)
+    with pytest.raises(ForceLfDError, match="lacks column"):
+        play(ref.drop(columns=["fz"]))
+    bad = ref.copy()
+    bad.loc[5, "t"] = bad.loc[4, "t"]
+    with pytest.raises(ForceLfDError, match="increasing"):
+        play(bad)
+    with pytest.raises(ForceLfDError, match="stiffness"):
+        SceneConfig(stiffness_n_m=(1.0, -1.0, 1.0))
+    with pytest.raises(ForceLfDError, match="samples"):
+        scores(play(ref, SceneConfig(obstacle=False)).iloc[:-1], ref)
+
+
+def test_cli_playback_writes_the_achieved_run_and_its_scores(tmp_path, capsys):
+    p = preprocess(load_demonstrations(RAW)[0])
+    csv = tmp_path / "ref.csv"
+    pd.DataFrame(p.values, columns=p.columns).assign(t=p.t).to_csv(csv, index=False)
+    assert main(["playback", str(csv), "--out", str(tmp_path / "pb")]) == 0
+    assert "contact kept on 100.0 %" in capsys.readouterr().out
+    got = json.loads((tmp_path / "pb" / "scores.json").read_text())
+    assert got["robot"] == "stylus" and got["contact_kept_pct"] == 100.0 and got["scene"]["friction"] == 0.25
+    achieved = pd.read_csv(tmp_path / "pb" / "achieved.csv")
+    assert list(achieved.columns) == ["t", "x", "y", "z", "fx", "fy", "fz", "normal_n", "contact"]
+    assert len(achieved) == p.n_samples
