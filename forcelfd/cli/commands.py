@@ -584,7 +584,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_sweep, out_kind="folder", inputs={"notebook": "notebook", "grid": "grid file"})
 
     s = sub.add_parser("reproduce", help="execute the numbered notebooks (papermill; one per core at once, the "
-                                        "longest first), refresh figures/")
+                                        "longest first), refresh figures/, results/ and README.md's tables")
     s.add_argument("--out", default=None, help="folder for the executed notebooks (default _build/notebooks)")
     s.add_argument("--only", default=None, metavar="PATTERN",
                    help="run only notebooks whose name matches: comma-separated globs, substrings or number "
