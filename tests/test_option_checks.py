@@ -66,3 +66,43 @@ def test_json_with_a_repeated_key_or_a_huge_integer_is_refused(tmp_path, capsys)
     meta = json.loads((data / "metadata.json").read_text())
     (data / "metadata.json").write_text(json.dumps(meta)[:-1] + ', "sampling_rate_hz": ' + "1" * 4400 + "}")
     _refused(capsys, ["train", str(data), "--out", str(tmp_path / "m.npz")], "digits")
+
+
+def test_user_ids_are_one_value_per_person(tmp_path):
+    """"user": 1.0 and 1 are one demonstrator (leave-one-user-out must not train on the held-out user's trial);
+    lists, objects, NaN and booleans are not ids."""
+    from forcelfd import load_demonstrations
+    from forcelfd.evaluation.engine import leave_one_user_out
+
+    trials = {f"t{i}.csv": synthetic_csv(seed=i) for i in range(4)}
+    users = [1, 1.0, 2, 2]
+    folder = write_folder(tmp_path / "d", trials, metadata={"trials": [
+        {"file": f"t{i}.csv", "user": u} for i, u in enumerate(users)]})
+    demos = load_demonstrations(folder)
+    assert [d.user for d in demos] == [1, 1, 2, 2]
+    assert leave_one_user_out(demos)[0].train == (2, 3)  # t1 (user 1.0) never trains when t0 (user 1) is held out
+    for bad in ([1], {"id": 1}, True, 1.5, ""):
+        write_folder(tmp_path / "b", trials, metadata={"trials": [
+            {"file": f"t{i}.csv", "user": bad if i == 0 else 1} for i in range(4)]})
+        with pytest.raises(ForceLfDError, match=r"trials\[0\] 'user' must be an integer or a non-empty string"):
+            load_demonstrations(tmp_path / "b")
+
+
+def test_values_beyond_the_shared_bound_are_refused_at_read_time(tmp_path):
+    import numpy as np
+
+    from forcelfd import ForceLfD, load_demonstrations
+    from forcelfd.data.types import MAX_ABS_VALUE
+
+    text = synthetic_csv(seed=1).splitlines()
+    cells = text[5].split(",")
+    cells[1] = "1e300"
+    text[5] = ",".join(cells)
+    folder = write_folder(tmp_path / "d", {"a.csv": "\n".join(text) + "\n", "b.csv": synthetic_csv(seed=2)})
+    with pytest.raises(ForceLfDError, match=r"a.csv: line 6, column x: 1e\+300 is beyond \+-1e\+12"):
+        load_demonstrations(folder)
+    model = ForceLfD().fit(load_demonstrations(RAW)[:3])
+    start = dict(zip(model.columns_, np.zeros(len(model.columns_)), strict=True))
+    start["x"] = 10 * MAX_ABS_VALUE
+    with pytest.raises(ForceLfDError, match="start x = 1e\\+13 is beyond"):
+        model.generate(n_points=5, start=start)

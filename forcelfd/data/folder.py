@@ -62,6 +62,7 @@ from .types import (
     FORMAT_VERSION,
     KNOWN_COLUMNS,
     MAGNITUDES,
+    MAX_ABS_VALUE,
     UNITS,
     DatasetMetadata,
     Demonstration,
@@ -106,6 +107,19 @@ def _read_text(path: Path) -> str:
     except UnicodeDecodeError as exc:  # changed since the check
         raise ForceLfDError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     return text[1:] if text.startswith("\ufeff") else text  # a byte-order mark, as Windows programs write
+
+
+def _identifier(value: object, where: str) -> int | str | None:
+    """A user or trial id as one value per person: an integer (``1.0`` is ``1``, so leave-one-user-out never
+    splits one person in two), a non-empty string, or None; anything else is an error naming ``where``."""
+    if value is None or (isinstance(value, str) and value.strip()):
+        return value
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        return int(value)
+    raise ForceLfDError(f"{where} must be an integer or a non-empty string (one id per person or trial), got "
+                        f"{brief(value)}")
 
 
 def load_metadata(folder: str | os.PathLike[str]) -> DatasetMetadata:
@@ -171,6 +185,9 @@ def load_metadata(folder: str | os.PathLike[str]) -> DatasetMetadata:
         if tr["file"] in seen:
             raise ForceLfDError(f"{path}: trials[{i}] lists {tr['file']!r} a second time")
         seen.add(tr["file"])
+        for key in ("user", "trial"):
+            if key in tr:
+                trials[i] = tr = {**tr, key: _identifier(tr[key], f"{path}: trials[{i}] '{key}'")}
     known = {"format", "format_version", "simulated", "description", "units", "sampling_rate_hz", "frames", "trials"}
     return DatasetMetadata(
         sampling_rate_hz=float(rate),
@@ -289,6 +306,11 @@ def read_trial_csv(path: str | os.PathLike[str], min_samples: int = 3) -> Demons
             data[i, j] = val
     line_numbers = np.flatnonzero(keep) + 2
     data = data[keep]
+    huge = np.argwhere(np.abs(data) > MAX_ABS_VALUE)
+    if huge.size:
+        i, j = huge[0]
+        raise ForceLfDError(f"{path}: line {line_numbers[i]}, column {header[j]}: {data[i, j]:g} is beyond "
+                            f"+-{MAX_ABS_VALUE:g}, the largest value forcelfd accepts (check the units)")
     if data.shape[0] < min_samples:
         raise ForceLfDError(f"{path}: has {data.shape[0]} samples; at least {min_samples} are needed")
     t = data[:, header.index("t")]

@@ -16,6 +16,7 @@ from ..core.errors import ForceLfDError
 
 __all__ = [
     "COLUMN_ORDER",
+    "MAX_ABS_VALUE",
     "shared_magnitudes",
     "FORMAT_NAME",
     "FORMAT_VERSION",
@@ -55,6 +56,12 @@ def magnitude_of(column: str) -> str:
         if column in cols:
             return mag
     raise ForceLfDError(f"unknown column {column!r}: expected one of {', '.join(COLUMN_ORDER[1:])}")
+
+
+#: Largest magnitude of any recorded or learned value, in its own unit (mm, mm/s, N, N m, s): far beyond any
+#: sensor's range, and small enough that squares and sums stay finite.  The CSV reader, the start state a
+#: learner is given and the model format share it.
+MAX_ABS_VALUE = 1e12
 
 
 def shared_magnitudes(demos, wanted=None) -> tuple[str, ...]:

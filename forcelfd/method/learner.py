@@ -37,7 +37,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import ForceLfDError
-from ..data.types import MAGNITUDES, Demonstration
+from ..data.types import MAGNITUDES, MAX_ABS_VALUE, Demonstration
 
 __all__ = ["DEFAULT_N_POINTS", "GIVEN", "Query", "START_MEASURED", "TrajectoryLearner", "blend_start", "check_start",
            "check_tau",
@@ -136,6 +136,10 @@ def check_start(start: object, columns: Sequence[str], where: str = "generate") 
     if arr.shape != (len(columns),) or not np.all(np.isfinite(arr)):
         raise ForceLfDError(f"{where}: start must be {len(columns)} finite numbers ({', '.join(columns)}), "
                             f"got shape {arr.shape}")
+    if np.any(np.abs(arr) > MAX_ABS_VALUE):
+        j = int(np.argmax(np.abs(arr)))
+        raise ForceLfDError(f"{where}: start {columns[j]} = {arr[j]:g} is beyond +-{MAX_ABS_VALUE:g}, the largest "
+                            "value forcelfd accepts")
     return arr
 
 

@@ -41,7 +41,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..core.errors import ForceLfDError
-from ..data.types import MAGNITUDES, magnitude_of
+from ..data.types import MAGNITUDES, MAX_ABS_VALUE, magnitude_of
 from .config import MAX_TIME_GROUPS, PipelineConfig
 
 __all__ = ["ARRAYS", "HEADER_KEYS", "MAX_ABS_VALUE", "MODEL_FORMAT", "MODEL_FORMAT_VERSION", "checksum",
@@ -56,8 +56,6 @@ HEADER_KEYS = frozenset({"config", "columns", "scaler", "n_time_groups", "train_
 _ARRAYS = ("codes", "counts", "centroids", "train_states", "train_observations", "sequence_lengths",
            "sample_counts")
 _KNOWN = frozenset(c for cols in MAGNITUDES.values() for c in cols)
-#: Largest magnitude of a scaler minimum or maximum (physical units; far beyond any sensor's range).
-MAX_ABS_VALUE = 1e12
 
 
 def _brief(v: object, limit: int = 60) -> str:
