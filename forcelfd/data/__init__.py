@@ -20,7 +20,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         ],
         'types': [
             'COLUMN_ORDER', 'DatasetMetadata', 'Demonstration', 'FORMAT_NAME', 'FORMAT_VERSION', 'KNOWN_COLUMNS',
-            'MAGNITUDES', 'RigidTransform', 'UNITS', 'magnitude_of', 'shared_magnitudes',
+            'MAGNITUDES', 'MAX_ABS_VALUE', 'RigidTransform', 'UNITS', 'magnitude_of', 'shared_magnitudes',
         ],
     },
 )
