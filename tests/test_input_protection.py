@@ -165,3 +165,36 @@ def test_results_csvs_cannot_run_as_spreadsheet_formulas(tmp_path, capsys):
     assert safe["name"].tolist() == ["'=1+1", "'-x", "'+y", "'@z", "ok", "a-b"] and safe["v"].tolist()[0] == -1.5
     numeric = pd.DataFrame({"x": [-1.0, 2.0]})
     assert spreadsheet_safe(numeric) is numeric
+
+
+def test_a_dataset_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
+    """A full disk after three trials leaves no half dataset (the folder does not appear, an existing one is
+    unchanged) and no staging folder; a rerun needs no --force."""
+    import errno
+
+    import forcelfd.data.folder as folder_io
+    from forcelfd.data.simulate import write_simulated_dataset
+
+    real = folder_io._write_text
+    calls = {"n": 0}
+
+    def full_disk(path, text):
+        calls["n"] += 1
+        if calls["n"] > 3:
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        real(path, text)
+
+    monkeypatch.setattr(folder_io, "_write_text", full_disk)
+    out = tmp_path / "sim"
+    with pytest.raises(OSError, match="No space left"):
+        write_simulated_dataset(out, n_users=2, n_trials=3)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(folder_io, "_write_text", real)
+    files = write_simulated_dataset(out, n_users=2, n_trials=3)
+    assert (out / "metadata.json").is_file() and len(files) == 7
+    before = _digest(out)
+    calls["n"] = 0
+    monkeypatch.setattr(folder_io, "_write_text", full_disk)
+    with pytest.raises(OSError):
+        write_simulated_dataset(out, n_users=2, n_trials=3, seed=5, overwrite=True)
+    assert _digest(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["sim"]

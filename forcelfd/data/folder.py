@@ -53,7 +53,6 @@ from pathlib import Path
 import numpy as np
 
 from ..core import jsonio
-from ..core.atomic import atomic_write
 from ..core.checks import brief, finite_number, listing, not_a_regular_file
 from ..core.errors import ForceLfDError
 from .types import (
@@ -537,27 +536,43 @@ def write_dataset(
     dec = {"t": 4, "position": 4, "velocity": 3, "force": 4, "torque": 5}
     if decimals:
         dec.update(decimals)
-    written: list[Path] = []
-    trials = []
     for demo in demos:
         if not demo.name:
             raise ForceLfDError("write_dataset: every demonstration needs a name (the CSV file stem)")
-        fname = f"{demo.name}.csv"
-        cols = ["t", *demo.columns]
-        text_cols = [_format_column(demo.t, dec["t"])]
-        for j, c in enumerate(demo.columns):
-            text_cols.append(_format_column(demo.values[:, j], dec[magnitude_of(c)]))
-        with atomic_write(folder / fname, "w", newline="", encoding="utf-8") as fh:
-            fh.write(",".join(cols) + "\n")
-            for row in zip(*text_cols, strict=True):
-                fh.write(",".join(row) + "\n")
-        written.append(folder / fname)
-        trials.append({"file": fname, "user": demo.user, "trial": demo.trial})
+    import shutil
+    import tempfile
     from dataclasses import replace
 
-    md = replace(metadata, trials=tuple(trials))
-    with atomic_write(folder / "metadata.json", "w", encoding="utf-8") as fh:
-        json.dump(md.to_dict(), fh, indent=2)
-        fh.write("\n")
-    written.append(folder / "metadata.json")
-    return written
+    # every file is written into a staging folder beside the target first: a full disk or an interruption
+    # leaves the target as it was (no half-written dataset whose metadata.json is missing)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name[:40]}.forcelfd-", dir=folder.parent))
+    try:
+        names, trials = [], []
+        for demo in demos:
+            fname = f"{demo.name}.csv"
+            cols = ["t", *demo.columns]
+            text_cols = [_format_column(demo.t, dec["t"])]
+            for j, c in enumerate(demo.columns):
+                text_cols.append(_format_column(demo.values[:, j], dec[magnitude_of(c)]))
+            _write_text(staging / fname, ",".join(cols) + "\n" + "".join(",".join(row) + "\n"
+                                                                          for row in zip(*text_cols, strict=True)))
+            names.append(fname)
+            trials.append({"file": fname, "user": demo.user, "trial": demo.trial})
+        md = replace(metadata, trials=tuple(trials))
+        _write_text(staging / "metadata.json", json.dumps(md.to_dict(), indent=2) + "\n")
+        names.append("metadata.json")
+        if not folder.exists():
+            os.rename(staging, folder)  # the whole dataset appears at once
+        else:  # into an existing folder (overwrite): each file replaced atomically, metadata.json last
+            for name in names:
+                os.replace(staging / name, folder / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [folder / n for n in names]
+
+
+def _write_text(path: Path, text: str) -> None:
+    """One file of a staged dataset (a separate function so a test can make the disk fill up)."""
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        fh.write(text)
