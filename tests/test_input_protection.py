@@ -198,3 +198,20 @@ def test_a_dataset_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
     with pytest.raises(OSError):
         write_simulated_dataset(out, n_users=2, n_trials=3, seed=5, overwrite=True)
     assert _digest(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["sim"]
+
+
+def test_benchmark_out_inside_a_dataset_named_in_datasets_is_refused(data, capsys):
+    before = _digest(data)
+    _refused(capsys, ["benchmark", "--datasets", str(data), "--out", str(data / "bench")], "inside the dataset folder")
+    assert _digest(data) == before
+
+
+def test_a_new_dataset_folder_follows_the_umask(tmp_path):
+    import stat
+
+    from forcelfd.data.simulate import write_simulated_dataset
+
+    write_simulated_dataset(tmp_path / "sim", n_users=1, n_trials=1)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE((tmp_path / "sim").stat().st_mode) == 0o777 & ~umask

@@ -84,3 +84,13 @@ def test_cli_playback_writes_the_achieved_run_and_its_scores(tmp_path, capsys):
     achieved = pd.read_csv(tmp_path / "pb" / "achieved.csv")
     assert list(achieved.columns) == ["t", "x", "y", "z", "fx", "fy", "fz", "normal_n", "contact"]
     assert len(achieved) == p.n_samples
+
+
+def test_cli_playback_without_contact_writes_null_scores(tmp_path, capsys):
+    ref = _constant(0.0)
+    ref["z"] = 5.0
+    csv = tmp_path / "air.csv"
+    ref.to_csv(csv, index=False)
+    assert main(["playback", str(csv), "--force-frame", "platform", "--flat", "--out", str(tmp_path / "pb")]) == 0
+    got = json.loads((tmp_path / "pb" / "scores.json").read_text())  # strict JSON: no NaN
+    assert got["contact_kept_pct"] is None and got["n_contact_samples"] == 0

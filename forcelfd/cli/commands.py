@@ -174,6 +174,12 @@ def _default_dataset(args) -> list:
     return [] if getattr(args, "data_dir", None) else [("dataset folder", repo_root() / "data" / "raw")]
 
 
+def _benchmark_inputs(args) -> list:
+    """What ``benchmark`` reads: the embedded datasets and every folder named in ``--datasets``."""
+    return [("dataset folder", _raw_dir())] + [("dataset folder", Path(d)) for d in args.datasets
+                                               if Path(d).is_dir()]
+
+
 def _raw_dir() -> Path:
     from ..core.paths import repo_root
 
@@ -430,7 +436,8 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_playback(args) -> int:
-    """Execute a reference CSV (``forcelfd generate``'s, or a trial's) on the simulated stylus."""
+    """Execute a reference CSV (``forcelfd generate``'s, or a preprocessed trial's: positions in the platform
+    frame) on the simulated stylus."""
     import json
 
     import pandas as pd
@@ -443,8 +450,10 @@ def cmd_playback(args) -> int:
         frame = pd.read_csv(args.reference)
     except (OSError, ValueError) as exc:
         raise ForceLfDError(f"{args.reference}: cannot read the reference CSV ({exc})") from None
-    meta = load_metadata(Path(args.data_dir) if args.data_dir else _raw_dir())
-    ref = reference_from(frame, None if args.force_frame == "platform" else meta.sensor_to_platform)
+    rotation = None
+    if args.force_frame == "sensor":  # the dataset's calibration turns the force into the platform frame
+        rotation = load_metadata(Path(args.data_dir) if args.data_dir else _raw_dir()).sensor_to_platform
+    ref = reference_from(frame, rotation)
     cfg = SceneConfig(obstacle=not args.flat)
     achieved = play(ref, cfg)
     result = {"robot": args.robot, "scene": cfg.to_dict(), **scores(achieved, ref, cfg),
@@ -453,7 +462,8 @@ def cmd_playback(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(achieved.assign(contact=achieved["contact"].astype(int)), out / "achieved.csv", float_format="%.10g")
     with atomic_write(out / "scores.json", "w", encoding="utf-8") as fh:
-        json.dump(result, fh, indent=2)
+        json.dump({k: (None if isinstance(v, float) and v != v else v) for k, v in result.items()}, fh, indent=2,
+                  allow_nan=False)  # a score without contact samples is null, not NaN (which is not JSON)
         fh.write("\n")
     print(f"{args.robot}: contact kept on {result['contact_kept_pct']:.1f} % of the reference's contact samples, "
           f"normal force RMSE {result['normal_force_rmse_n']:.3f} N, tracking {result['tracking_rmse_mm']:.2f} mm "
@@ -523,8 +533,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--variant", choices=("hmm", "forcelfd", "paper"), default=None,
                    help="decoding settings applied on top of the configuration: 'hmm' (centroid decoding, estimated "
                         "start, pseudo-emissions 0.1: the best in leave-one-out evaluation), 'forcelfd' (centroid, "
-                        "estimated start), 'paper' (bin centre, MATLAB start); default 'hmm' without --config, "
-                        "the configuration as given with it")
+                        "estimated start), 'paper' (bin centre, MATLAB start); default 'hmm'; a --config file changes "
+                        "only the keys it names on top of it, and --variant given with it is applied last")
     s.add_argument("--out", required=True, help="model file to write (.npz)")
     s.add_argument("--skip-bad", action="store_true", help="skip trials that fail validation, reporting them")
     s.set_defaults(func=cmd_train, out_kind="file",
@@ -550,8 +560,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="'paper' (default): one held-out trial of mean simplified length, selected once per dataset; "
                         "'loo': leave one trial out; 'louo': leave one user out")
     s.add_argument("--variant", choices=("hmm", "forcelfd", "paper"), default=None,
-                   help="preset applied on top of the configuration (as for train): default 'hmm' without --config, "
-                        "the configuration as given with it")
+                   help="preset (as for train): default 'hmm'; a --config file changes only the keys it names on "
+                        "top of it, and --variant given with it is applied last")
     from ..method.learner import GIVEN
 
     s.add_argument("--given", choices=GIVEN, default=None,
@@ -620,11 +630,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.add_argument("--out", required=True, help="folder for folds.csv, summary.csv and summary.md")
     s.set_defaults(func=cmd_benchmark, out_kind="folder", inputs={},
-                   implicit_inputs=lambda args: [("dataset folder", _raw_dir())])
+                   implicit_inputs=_benchmark_inputs)
 
     s = sub.add_parser("playback", help="execute a reference on a simulated robot (MuJoCo) and score the contact")
     s.add_argument("reference", metavar="REFERENCE_CSV",
-                   help="t [s], x, y, z [mm] (platform frame) and fx, fy, fz [N]: what 'forcelfd generate' writes")
+                   help="t [s], x, y, z [mm] (platform frame) and fx, fy, fz [N]: what 'forcelfd generate' writes "
+                        "(a raw trial CSV is in the tracker frame: preprocess it first)")
     s.add_argument("--robot", choices=["stylus"], default="stylus",
                    help="the simulated robot: 'stylus', a rigid tip on a Cartesian impedance mount (the only one so "
                         "far)")

@@ -563,6 +563,9 @@ def write_dataset(
         _write_text(staging / "metadata.json", json.dumps(md.to_dict(), indent=2) + "\n")
         names.append("metadata.json")
         if not folder.exists():
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(staging, 0o777 & ~umask)  # mkdtemp's folder is private; a dataset folder follows the umask
             os.rename(staging, folder)  # the whole dataset appears at once
         else:  # into an existing folder (overwrite): each file replaced atomically, metadata.json last
             for name in names:

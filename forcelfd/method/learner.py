@@ -361,9 +361,13 @@ class TrajectoryLearner:
         pre = getattr(self, "preprocess_config_", None)
         test = ensure_preprocessed([demo], pre, where="score")[0]
         fill = None
-        if given in ("start", "start-causal"):  # what is not measured: the learner's own state at tau = 0
+        if given in ("start", "start-causal"):
+            # what is not measured: the learner's own state at tau = 0 (cross_validate, which has the training
+            # trials, uses their mean start instead, so the two can differ slightly)
             own = self.generate(np.zeros(1))
             fill = {c: float(own[c].iloc[0]) for c in own.columns if c not in ("t", "tau")}
         q = query_for(test, given, fill=fill)
-        gen = self.generate(q.tau, start=q.start)
+        # a learner of key-point times generates its own observation sequence, as cross_validate has it do
+        gen = (self.generate_at(q.tau, start=q.start) if getattr(self, "uses_keypoint_times", False)
+               else self.generate(q.tau, start=q.start))
         return -position_rmse(gen, test)["euclidean"]
