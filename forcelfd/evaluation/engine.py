@@ -63,7 +63,7 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import ForceLfDError
-from ..data.types import Demonstration, shared_magnitudes
+from ..data.types import Demonstration
 from ..method.cache import KeypointCache
 from ..method.learner import DEFAULT_N_POINTS, GIVEN, Query, TrajectoryLearner, query_for
 from ..method.preprocessing import PreprocessConfig, ensure_preprocessed
@@ -109,13 +109,10 @@ def reference_config(demos: Sequence[Demonstration] | None = None):
     without force, choose their test trial and key points from what they have; the embedded 12-D data are
     unaffected).
     """
-    from ..method.presets import experiment_config
+    from ..method.presets import experiment_config, restricted_to
 
     cfg = experiment_config("3.4", "paper")
-    if demos is None:
-        return cfg
-    shared = shared_magnitudes(demos, cfg.magnitudes)
-    return cfg if shared == cfg.magnitudes or not shared else cfg.replace(magnitudes=shared)
+    return cfg if demos is None else restricted_to(cfg, demos)
 
 
 def _check_demos(demos: Sequence[Demonstration], preprocess_config: PreprocessConfig | None,

@@ -25,7 +25,15 @@ from ..data.types import Demonstration, shared_magnitudes
 from ..method.cache import KeypointCache
 from ..method.pipeline import ForceLfD, PipelineConfig
 from ..method.preprocessing import ensure_preprocessed
-from ..method.presets import EXPERIMENTS, VARIANTS, Experiment, check_variant, experiment_config, preset
+from ..method.presets import (
+    EXPERIMENTS,
+    VARIANTS,
+    Experiment,
+    check_variant,
+    experiment_config,
+    preset,
+    restricted_to,
+)
 from .engine import Fold, cross_validate, paper_test_trial
 
 __all__ = [
@@ -49,10 +57,7 @@ def test_trial_config(demos: Sequence[Demonstration], preprocess=None) -> Pipeli
     """The configuration the paper's test trial is chosen with: §3.4's, with the magnitudes of it that every
     demonstration has (recordings without torque choose it from the rest; the embedded data keep all four) and,
     when given, another ``preprocess``."""
-    config = EXPERIMENTS["3.4"].config
-    shared = shared_magnitudes(demos, config.magnitudes)
-    if shared and shared != config.magnitudes:
-        config = config.replace(magnitudes=shared)
+    config = restricted_to(EXPERIMENTS["3.4"].config, demos)
     return config if preprocess is None else config.replace(preprocess=preprocess)
 
 

@@ -42,7 +42,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         ],
         'presets': [
             'ABLATION_STEPS', 'DEFAULT_VARIANT', 'EXPERIMENTS', 'Experiment', 'VARIANTS', 'check_variant',
-            'experiment_config', 'fit_to_data', 'preset',
+            'experiment_config', 'fit_to_data', 'preset', 'restricted_to',
         ],
         'scaling': ['MagnitudeScaler'],
         'simplify': [

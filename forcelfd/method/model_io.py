@@ -324,11 +324,12 @@ def write_model_file(path: str | os.PathLike[str], header: Mapping, arrays: Mapp
 
 #: Most bytes a model file's members may hold once decompressed (the sum of the sizes the zip directory
 #: declares; Python's zipfile never decompresses a member beyond its declared size).  A model of a million
-#: states and 12 features holds ~200 MB; the 1 MB "zip bomb" that made forcelfd allocate 1.13 GB before its
-#: checksum failed is refused here without decompressing anything.
+#: states and 12 features holds about 200 MB (codes and centroids: 2 x 1e6 x 12 x 8 bytes); a member that
+#: declares more than its share is refused without decompressing anything.
 MODEL_MEMORY_BUDGET = 1 << 30
-#: Largest compression ratio of a member over 1 MiB: forcelfd's arrays compress 1-20 fold (measured on the models
-#: of the embedded and own-recording data); a zip bomb's deflate stream compresses ~1000 fold.
+#: Largest compression ratio of a member over 1 MiB: the members of forcelfd's own models compress 1.1- to
+#: 38-fold (measured on the models trained on data/raw and on tests/data/own); a deflated run of zeros
+#: compresses ~1000-fold.
 MAX_COMPRESSION_RATIO = 200
 
 

@@ -164,6 +164,12 @@ def normalised_time(t: np.ndarray) -> np.ndarray:
     return np.zeros_like(t) if span <= 0 else (t - t[0]) / span
 
 
+def _check_window(window: int) -> None:
+    if not 1 <= window <= MAX_FILTER_WINDOW:
+        raise ForceLfDError(f"filter window must be an integer from 1 to {MAX_FILTER_WINDOW} samples, "
+                            f"got {brief(window)}")
+
+
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     """Centred moving average along axis 0 (edges repeat the end sample).
 
@@ -173,9 +179,7 @@ def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     window : int
         Window length [samples], ``1 .. MAX_FILTER_WINDOW``; 1 returns a copy.
     """
-    if not 1 <= window <= MAX_FILTER_WINDOW:
-        raise ForceLfDError(f"filter window must be an integer from 1 to {MAX_FILTER_WINDOW} samples, "
-                            f"got {brief(window)}")
+    _check_window(window)
     x = np.asarray(x, dtype=float)
     if window == 1:
         return x.copy()
@@ -293,10 +297,8 @@ def crop_contact(demo: Demonstration, config: PreprocessConfig | None = None) ->
 def trailing_average(x: np.ndarray, window: int) -> np.ndarray:
     """Past-only moving average along axis 0: sample k is the mean of samples ``max(0, k - window + 1) .. k``
     (what a controller can compute at k).  Shape as ``x``; ``window`` 1 returns a copy."""
+    _check_window(window)
     x = np.asarray(x, dtype=float)
-    if not 1 <= window <= MAX_FILTER_WINDOW:
-        raise ForceLfDError(f"filter window must be an integer from 1 to {MAX_FILTER_WINDOW} samples, "
-                            f"got {brief(window)}")
     c = np.cumsum(np.concatenate([np.zeros((1, *x.shape[1:])), x]), axis=0)
     k = np.arange(x.shape[0])
     lo = np.maximum(k - int(window) + 1, 0)
@@ -339,7 +341,11 @@ def causal_start(demo: Demonstration, config: PreprocessConfig | None = None) ->
     if demo.is_preprocessed:
         raise ForceLfDError(f"{demo.label}: causal_start needs the demonstration as recorded, not preprocessed")
     cfg = (config or PreprocessConfig()).in_samples(demo.t)
-    plat = to_platform_frame(demo, force_frame=cfg.force_frame)
+    return _causal_start(to_platform_frame(demo, force_frame=cfg.force_frame), cfg)
+
+
+def _causal_start(plat: Demonstration, cfg: PreprocessConfig) -> tuple[int, dict[str, float]]:
+    """:func:`causal_start` of a recording already in the platform frame, ``cfg`` in samples."""
     k = 0
     filtered = None
     interaction = plat.axes("force") + plat.axes("torque")
@@ -355,7 +361,7 @@ def causal_start(demo: Demonstration, config: PreprocessConfig | None = None) ->
             run[a:b] = np.arange(1, b - a + 1)
         confirmed = np.flatnonzero(run >= cfg.min_contact_samples)
         if confirmed.size == 0:
-            raise ForceLfDError(f"{demo.label}: a past-only detector never confirms contact (force above "
+            raise ForceLfDError(f"{plat.label}: a past-only detector never confirms contact (force above "
                                 f"{cfg.contact_on:g} N for {cfg.min_contact_samples} samples)")
         k = int(confirmed[0])
     out = {c: float(v) for c, v in zip(plat.axes("position"), plat.get("position")[k], strict=True)}
@@ -402,11 +408,12 @@ def preprocess(demo: Demonstration, config: PreprocessConfig | None = None) -> D
     if not isinstance(config, PreprocessConfig):
         raise ForceLfDError(f"preprocess: config must be a PreprocessConfig, got {type(config).__name__}")
     cfg = config.in_samples(demo.t)
-    try:  # what a robot would measure at the start (engine: given="start"); recorded, never used to crop
-        k_start, start = causal_start(demo, config)
+    plat = to_platform_frame(demo, force_frame=cfg.force_frame)
+    try:  # what a robot would measure at the start (given="start-causal"); recorded, never used to crop
+        k_start, start = _causal_start(plat, cfg)
     except ForceLfDError:
         k_start, start = None, None
-    out = with_velocity(to_platform_frame(demo, force_frame=cfg.force_frame))
+    out = with_velocity(plat)
     if out.axes("force") or out.axes("torque"):
         values = np.array(out.values)
         idx = [out.columns.index(c) for c in out.axes("force") + out.axes("torque")]

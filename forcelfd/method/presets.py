@@ -13,12 +13,12 @@ from collections.abc import Collection, Sequence
 from dataclasses import dataclass, replace
 
 from ..core.errors import ForceLfDError
-from ..data.types import Demonstration
+from ..data.types import Demonstration, shared_magnitudes
 from .pipeline import PipelineConfig
 from .preprocessing import REFERENCE_RATE_HZ, follow_rate
 
 __all__ = ["ABLATION_STEPS", "DEFAULT_VARIANT", "EXPERIMENTS", "Experiment", "VARIANTS", "check_variant",
-           "experiment_config", "fit_to_data", "preset"]
+           "experiment_config", "fit_to_data", "preset", "restricted_to"]
 
 
 @dataclass(frozen=True)
@@ -130,6 +130,13 @@ def experiment_config(name: str, variant: str = "paper", **overrides) -> Pipelin
         raise ForceLfDError(f"unknown experiment {name!r}; expected one of {', '.join(EXPERIMENTS)}")
     check_variant(variant)
     return EXPERIMENTS[name].config.replace(**{**VARIANTS[variant], **overrides})
+
+
+def restricted_to(config: PipelineConfig, demos: Sequence[Demonstration]) -> PipelineConfig:
+    """``config`` with only the magnitudes of it that every demonstration has (recordings without torque choose
+    the paper's test trial and key points from what they have); unchanged when they have all of them, or none."""
+    shared = shared_magnitudes(demos, config.magnitudes)
+    return config if not shared or shared == config.magnitudes else config.replace(magnitudes=shared)
 
 
 def fit_to_data(config: PipelineConfig, demos: Sequence[Demonstration], named: Collection[str] = ()

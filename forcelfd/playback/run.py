@@ -29,12 +29,18 @@ TOUCH_N = 0.05
 _G = 9.81
 
 
-def _columns(reference: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    need = ["t", "x", "y", "z", "fx", "fy", "fz"]
-    missing = [c for c in need if c not in reference.columns]
+_NEED = ["t", "x", "y", "z", "fx", "fy", "fz"]
+
+
+def _require_columns(frame: pd.DataFrame) -> None:
+    missing = [c for c in _NEED if c not in frame.columns]
     if missing:
         raise ForceLfDError(f"playback: the reference lacks column(s) {', '.join(missing)} (it needs t [s], the "
-                            "contact point x, y, z [mm] and the force fx, fy, fz [N], in the platform frame)")
+                            "contact point x, y, z [mm] and the force fx, fy, fz [N])")
+
+
+def _columns(reference: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    _require_columns(reference)
     t = reference["t"].to_numpy(float)
     p = reference[["x", "y", "z"]].to_numpy(float)
     f = reference[["fx", "fy", "fz"]].to_numpy(float)
@@ -53,12 +59,8 @@ def reference_from(frame: pd.DataFrame, sensor_to_platform=None) -> pd.DataFrame
 
     The simulator's sensor measures the force the tool exerts on the platform, which is what the stylus feeds
     forward."""
-    need = ["t", "x", "y", "z", "fx", "fy", "fz"]
-    missing = [c for c in need if c not in frame.columns]
-    if missing:
-        raise ForceLfDError(f"playback: the reference lacks column(s) {', '.join(missing)} (it needs t [s], "
-                            "position x, y, z [mm] and force fx, fy, fz [N])")
-    out = frame[need].astype(float).reset_index(drop=True)
+    _require_columns(frame)
+    out = frame[_NEED].astype(float).reset_index(drop=True)
     if sensor_to_platform is not None:
         rot = np.asarray(getattr(sensor_to_platform, "rotation", sensor_to_platform), dtype=float)
         if rot.shape != (3, 3):
