@@ -561,7 +561,8 @@ def test_trajectory_metrics_errors():
 
 def test_metric_tables():
     assert set(METRIC_DIRECTIONS) == set(METRICS) == BASE_KEYS | FORCE_KEYS | {
-        "jerk_rms_mm_s3", "swept_area_mm2", "velocity_err_mm_s"}
+        "jerk_rms_mm_s3", "swept_area_mm2", "velocity_err_mm_s", "route_error_mm", "penetration_mm", "collision_pct",
+        "divider_hit_pct"}
     assert set(METRIC_DIRECTIONS.values()) == {"lower"}
     units = {"mm": "[mm]", "n": "[N]", "pct": "[%", "s3": "[mm/s^3]", "mm2": "[mm^2]", "s": "[mm/s]"}
     for key, text in METRICS.items():

@@ -1,4 +1,5 @@
-"""The simulator's scenarios (paper, timing, two-routes) and their committed datasets (data/raw/scenarios).
+"""The simulator's scenarios (paper, timing, two-routes, independent-routes, dwell) and their committed datasets
+(data/raw/scenarios).
 
 The expectations are stated independently of the simulator's internals where possible: press durations are
 measured from the force signal, segment timings from the platform-frame height and the force, the routes from
@@ -30,9 +31,10 @@ from forcelfd.data.simulate import (
     simulate_dataset,
     write_simulated_dataset,
 )
+from forcelfd.data.workspace import workspace_of
 
 RAW = Path(__file__).resolve().parent.parent / "data" / "raw"
-SCENARIO_DIRS = {name: RAW / "scenarios" / name for name in ("timing", "two-routes")}
+SCENARIO_DIRS = {name: RAW / "scenarios" / name for name in ("timing", "two-routes", "independent-routes", "dwell")}
 _pre = importlib.import_module("forcelfd.method.preprocessing")
 
 
@@ -143,7 +145,7 @@ def test_paper_is_the_default_bit_for_bit():
 def test_scenarios_share_the_users_and_the_paper_draws():
     """A scenario's draws come from their own stream: the users' styles and the forces are the paper's."""
     paper, md = simulate_dataset(seed=0, n_users=3, n_trials=2)
-    for name in ("timing", "two-routes"):
+    for name in ("timing", "two-routes", "independent-routes", "dwell"):
         demos, md2 = simulate_dataset(seed=0, n_users=3, n_trials=2, scenario=name)
         for a, b in zip(paper, demos, strict=True):
             ga, gb = a.meta["ground_truth"], b.meta["ground_truth"]
@@ -157,8 +159,9 @@ def test_scenario_parameters_round_trip_and_errors():
                  TwoRoutesScenario(lane_offset_mm=25.0, switch_probability=0.1), PaperScenario()):
         d = json.loads(json.dumps(scen.to_dict()))
         assert get_scenario(d) == scen and type(scen).from_dict(d) == scen
-    assert SCENARIOS == ("paper", "timing", "two-routes")
-    with pytest.raises(ForceLfDError, match=r"unknown scenario 'bogus'; valid: paper, timing, two-routes"):
+    assert SCENARIOS == ("paper", "timing", "two-routes", "independent-routes", "dwell")
+    with pytest.raises(ForceLfDError, match=r"unknown scenario 'bogus'; valid: paper, timing, two-routes, "
+                                            r"independent-routes, dwell"):
         simulate_dataset(seed=0, n_users=1, n_trials=1, scenario="bogus")
     with pytest.raises(ForceLfDError, match="unknown key"):
         get_scenario({"name": "timing", "lane_offset_mm": 3.0})
@@ -269,6 +272,74 @@ def test_two_routes_choice_per_user_and_partly_predictable_from_the_start(datase
     side = [np.sign((preprocess(d).get("position")[0, :2] - p1) @ left) for d in demos]
     agree = np.mean([s == (1 if g["route"] == "left" else -1) for s, g in zip(side, truth, strict=True)])
     assert 0.6 <= agree <= 0.97  # seed 0: 0.73 (22 of 30)
+
+
+# ---------------------------------------------------------------------- independent-routes and dwell
+def _route_and_start_side(demos, md) -> tuple[np.ndarray, np.ndarray]:
+    """Each trial's lane seen on the obstacle's top (+1 left, -1 right) and the side of its first contact sample."""
+    p1, left = _lateral_frame(md)
+    lane, side = [], []
+    for d in demos:
+        pos = preprocess(d).get("position")
+        top = pos[:, 2] > 0.9 * pos[:, 2].max()
+        lane.append(np.sign(((pos[top, :2] - p1) @ left).mean()))
+        side.append(np.sign((pos[0, :2] - p1) @ left))
+    return np.array(lane), np.array(side)
+
+
+def test_independent_routes_cannot_be_guessed_from_the_user_or_the_start():
+    """Over 10 seeds (300 trials): the lane is a fair coin, the start's side says nothing of it, and a user's
+    trials agree with each other no more than coins do (two-routes, for contrast, is predictable)."""
+    lanes, sides, same_user = [], [], []
+    for seed in range(10):
+        demos, md = simulate_dataset(seed=seed, scenario="independent-routes")
+        lane, side = _route_and_start_side(demos, md)
+        lanes.append(lane)
+        sides.append(side)
+        per_user = lane.reshape(10, 3)
+        same_user.append((per_user[:, 1:] == per_user[:, :1]).mean())
+    lane, side = np.concatenate(lanes), np.concatenate(sides)
+    assert abs((lane > 0).mean() - 0.5) < 0.1  # sd of the fraction 0.029
+    assert abs((lane == side).mean() - 0.5) < 0.1  # measured 0.500 (two-routes 0.770)
+    assert abs(np.mean(same_user) - 0.5) < 0.1  # measured 0.495 (two-routes 0.735)
+    demos, md = simulate_dataset(seed=0, scenario="two-routes")
+    lane2, side2 = _route_and_start_side(demos, md)
+    assert (lane2 == side2).mean() > 0.65
+    with pytest.raises(ForceLfDError, match="independent of the user and of the start"):
+        get_scenario({"name": "independent-routes", "switch_probability": 0.2})
+    # the committed data: the documented 18 of 30 left, and the divider between the lanes never touched
+    folder = SCENARIO_DIRS["independent-routes"]
+    loaded = load_demonstrations(folder)
+    lane, side = _route_and_start_side(loaded, load_metadata(folder))
+    assert (lane > 0).sum() == 18 and (lane == side).sum() == 15
+    ws = workspace_of(loaded[0].meta["scene"])
+    assert ws.lane_offset_mm == 20.0 and not any(ws.in_divider(preprocess(d).get("position")).any() for d in loaded)
+
+
+def test_dwell_has_long_near_stops_and_long_presses(datasets):
+    """Measured on the data: the time the tip is nearly still (speed < 5 mm/s) during the slide, and the press
+    duration from the force, are longer than in ``timing`` and far longer than in ``paper``."""
+    def still_and_press(demos):
+        still, press = [], []
+        for d in demos:
+            q = preprocess(d)
+            speed = np.linalg.norm(q.get("velocity"), axis=1)
+            f = np.linalg.norm(q.get("force"), axis=1)
+            dt = float(np.median(np.diff(q.t)))
+            pressing = f > np.median(f) + 0.5 * (f.max() - np.median(f))
+            still.append(dt * np.sum((speed < 5.0) & ~pressing))
+            press.append(dt * pressing.sum())
+        return np.array(still), np.array(press)
+
+    s_dwell, p_dwell = still_and_press(datasets["dwell"][0])
+    s_timing, p_timing = still_and_press(datasets["timing"][0])
+    s_paper, p_paper = still_and_press(datasets["paper"][0])
+    # medians measured: nearly still 2.75 / 0.90 / 0.60 s; press above half its height 1.70 / 1.00 / 0.60 s
+    assert np.median(s_dwell) > 2 * np.median(s_timing) and np.median(s_dwell) > 2 * np.median(s_paper)
+    assert np.median(p_dwell) > 1.5 * np.median(p_timing) > np.median(p_paper)
+    truth = [d.meta["ground_truth"] for d in datasets["dwell"][2]]
+    assert all(2.0 <= g["press_duration_s"] <= 5.0 for g in truth)
+    assert sum(g["n_hesitations"] >= 1 for g in truth) >= 27
 
 
 # ---------------------------------------------------------------------- command line and downstream

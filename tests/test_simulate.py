@@ -55,7 +55,8 @@ def _close_json(a, b, path="metadata") -> None:
 
 # ---------------------------------------------------------------------- the committed data
 #: The committed seed-0 datasets by scenario: data/raw (the paper's) and data/raw/scenarios/<name>.
-COMMITTED = {"paper": RAW, "timing": RAW / "scenarios" / "timing", "two-routes": RAW / "scenarios" / "two-routes"}
+COMMITTED = {"paper": RAW, **{name: RAW / "scenarios" / name
+                              for name in ("timing", "two-routes", "independent-routes", "dwell")}}
 
 
 @pytest.mark.parametrize("scenario", list(COMMITTED))

@@ -523,8 +523,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "without --force, so the dataset every notebook reads cannot be replaced by accident")
     s.add_argument("--scenario", default="paper", metavar="NAME",
                    help="'paper' (default: the paper's experiment, data/raw), 'timing' (strong timing variability: "
-                        "segment speeds, hesitations, presses of 0.8-3 s) or 'two-routes' (the obstacle crossed in a "
-                        "left or a right lane); see forcelfd.data.simulate")
+                        "segment speeds, hesitations, presses of 0.8-3 s), 'two-routes' (the obstacle crossed in a "
+                        "left or a right lane, each user preferring one), 'independent-routes' (the lane a fair coin, "
+                        "independent of the user and the start) or 'dwell' (long near-stops and presses of 2-5 s); "
+                        "see forcelfd.data.simulate")
     s.set_defaults(func=cmd_simulate, out_kind="folder", inputs={})
 
     s = sub.add_parser("train", help="fit a model to a dataset folder and save it")

@@ -9,18 +9,19 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=['folder', 'lasa', 'simulate', 'types'],
+    submodules=['folder', 'lasa', 'simulate', 'types', 'workspace'],
     submod_attrs={
         'folder': ['dataset_files', 'load_demonstrations', 'load_metadata', 'read_trial_csv', 'write_dataset'],
         'lasa': ['LASA_MULTI_SHAPES', 'LASA_SINGLE_SHAPES', 'MAX_SAMPLES', 'lasa_shapes', 'load_lasa'],
         'simulate': [
-            'CSV_DECIMALS', 'PaperScenario', 'SCENARIOS', 'Scenario', 'SimulationConfig', 'TimingScenario',
-            'TwoRoutesScenario', 'get_scenario', 'load_ground_truth', 'scenario_demonstrations', 'simulate_dataset',
-            'write_simulated_dataset',
+            'CSV_DECIMALS', 'DwellScenario', 'IndependentRoutesScenario', 'PaperScenario', 'SCENARIOS', 'Scenario',
+            'SimulationConfig', 'TimingScenario', 'TwoRoutesScenario', 'get_scenario', 'load_ground_truth',
+            'scenario_demonstrations', 'simulate_dataset', 'write_simulated_dataset',
         ],
         'types': [
             'COLUMN_ORDER', 'DatasetMetadata', 'Demonstration', 'FORMAT_NAME', 'FORMAT_VERSION', 'KNOWN_COLUMNS',
             'MAGNITUDES', 'MAX_ABS_VALUE', 'RigidTransform', 'UNITS', 'magnitude_of', 'shared_magnitudes',
         ],
+        'workspace': ['DIVIDER_HEIGHT_MM', 'Workspace', 'workspace_of'],
     },
 )

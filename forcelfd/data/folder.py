@@ -414,7 +414,9 @@ def load_demonstrations(
     list of Demonstration
         In the order of ``metadata.json``'s ``trials`` (or sorted by file name when it lists none), in the
         tracker/sensor frames as recorded; each carries ``user``, ``trial`` and ``meta["sampling_rate_hz"]``
-        and the platform transforms in ``meta``.
+        and the platform transforms in ``meta``; a simulated dataset's trials also carry ``meta["scene"]``,
+        the simulator's configuration and scenario (:func:`forcelfd.data.workspace.workspace_of` builds its
+        solids).
 
     Raises
     ------
@@ -433,6 +435,11 @@ def load_demonstrations(
         raise ForceLfDError(f"{folder / 'metadata.json'}: is {kind}, not a regular file (expected the dataset's "
                             "metadata, see data/raw/README.md)")
     md = load_metadata(folder)
+    # a simulated dataset's scene (the simulator's configuration and scenario): forcelfd.data.workspace builds
+    # its solids from it, for the geometric obstacle check and playback
+    sim = md.extra.get("simulation") if md.simulated else None
+    scene = ({"config": sim["config"], **({"scenario": sim["scenario"]} if "scenario" in sim else {})}
+             if isinstance(sim, Mapping) and isinstance(sim.get("config"), Mapping) else None)
     csvs = sorted(p.name for p in folder.glob("*.csv") if not_a_regular_file(p) is None)  # not a folder x.csv
     if md.trials:
         listed = [str(tr["file"]) for tr in md.trials]
@@ -487,6 +494,7 @@ def load_demonstrations(
                     "sampling_rate_hz": md.sampling_rate_hz,
                     "tracker_to_platform": md.tracker_to_platform,
                     "sensor_to_platform": md.sensor_to_platform,
+                    **({"scene": scene} if scene is not None else {}),
                     **{k: v for k, v in entry.items() if k not in ("file", "user", "trial")},
                 },
             )

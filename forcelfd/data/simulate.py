@@ -75,6 +75,20 @@ the ground truth.
   30).  The timing of ``two-routes`` is the paper's (same draws), so its contact lengths are those of
   ``data/raw``.
 
+* ``"independent-routes"`` (:class:`IndependentRoutesScenario`): the lanes of ``two-routes``, but each trial's
+  lane is a fair coin, independent of the user and of the start (``switch_probability`` 0.5, no lean at the
+  touchdown), so that nothing a robot measures before the ascent tells the route (seed 0: 18 of 30 trials
+  take the left lane; the side of the first contact sample matches the lane in 15 of 30).
+* ``"dwell"`` (:class:`DwellScenario`): ``timing``'s model with long dwells -- 1-3 near-stops of 0.5-1.5 s per
+  trial at 0-5 % of the sliding speed, presses of 2-5 s and segment speed factors of log-sd 0.3 -- so that the
+  normalised time of every landmark varies strongly from trial to trial.
+
+*The divider* (both lane scenarios): between the two lanes the obstacle's top is blocked by a ridge -- lateral
+half-width ``lane_offset_mm / 2`` (10 mm at 20), along the whole top between its edges, 10 mm high -- as a
+structure between two access corridors.  No demonstration comes near it (the lanes are 10 mm from its faces,
+the tip's lateral scatter a few mm), so it changes no recorded signal; it is what a path between the lanes
+runs into (:class:`forcelfd.data.workspace.Workspace`, the geometric obstacle check and the physics scene).
+
 The calibration transforms tracker->platform and sensor->platform go into the metadata ``frames``.  The ground
 truth of each trial (contact start/stop sample, press time, the demonstrator's style, noise-free signals) is
 in each :class:`~forcelfd.data.Demonstration`'s ``meta`` and, for the scalars, in ``metadata.json`` under
@@ -103,6 +117,8 @@ from .types import DatasetMetadata, Demonstration, RigidTransform
 
 __all__ = [
     "CSV_DECIMALS",
+    "DwellScenario",
+    "IndependentRoutesScenario",
     "SCENARIOS",
     "PaperScenario",
     "Scenario",
@@ -587,13 +603,64 @@ class TwoRoutesScenario(_ScenarioBase):
                 "lane_offset_mm": side * self.lane_offset_mm}
 
 
+@dataclass(frozen=True)
+class IndependentRoutesScenario(TwoRoutesScenario):
+    """The two lanes of ``two-routes`` with a route that cannot be guessed (see the module docstring).
+
+    Each trial's lane is a fair coin, independent of the user and of the start: ``switch_probability`` is 0.5
+    (a coin flip against the user's preference is a fair coin) and the touchdown does not lean towards the lane
+    (``start_lean_mm`` = ``start_lean_std_mm`` = 0).  Only ``lane_offset_mm`` may be changed.
+    """
+
+    name: ClassVar[str] = "independent-routes"
+
+    switch_probability: float = 0.5
+    start_lean_mm: float = 0.0
+    start_lean_std_mm: float = 0.0
+
+    def _check(self) -> None:
+        super()._check()
+        if (self.switch_probability, self.start_lean_mm, self.start_lean_std_mm) != (0.5, 0.0, 0.0):
+            raise _scenario_error(self.name, "the route must be independent of the user and of the start: "
+                                             "switch_probability 0.5 and start_lean_mm = start_lean_std_mm = 0 "
+                                             "(use scenario 'two-routes' for other values)")
+
+
+@dataclass(frozen=True)
+class DwellScenario(TimingScenario):
+    """Long hesitations and a long press on the paper's route: strongly non-linear timing (module docstring).
+
+    The ``timing`` scenario's model with longer, more frequent near-stops and longer presses.  Durations in s,
+    lengths in mm, ratios and CVs dimensionless.
+    """
+
+    name: ClassVar[str] = "dwell"
+
+    segment_speed_cv: float = 0.3
+    hesitation_count_range: tuple[int, int] = (1, 3)
+    hesitation_duration_range_s: tuple[float, float] = (0.5, 1.5)
+    hesitation_speed_ratio_range: tuple[float, float] = (0.0, 0.05)
+    press_duration_range_s: tuple[float, float] = (2.0, 5.0)
+
+
 #: A scenario's parameters.
-Scenario = PaperScenario | TimingScenario | TwoRoutesScenario
+Scenario = PaperScenario | TimingScenario | TwoRoutesScenario | IndependentRoutesScenario | DwellScenario
 
 def _scenario_summary(scen: Scenario) -> str:
     """One sentence for the dataset's description (metadata.json); the details are in the module docstring."""
     where = ("parameters under simulation.scenario, each trial's draws under simulation.ground_truth; see the "
              "docstring of forcelfd.simulate")
+    if isinstance(scen, DwellScenario):
+        (c0, c1), (h0, h1), (p0, p1) = (scen.hesitation_count_range, scen.hesitation_duration_range_s,
+                                        scen.press_duration_range_s)
+        return (f"dwells on the paper's route -- {c0:g}-{c1:g} near-stops of {h0:g}-{h1:g} s per trial, presses "
+                f"of {p0:g}-{p1:g} s and a per-trial speed factor for each segment (log-sd "
+                f"{scen.segment_speed_cv:g}): strongly non-linear timing ({where}).")
+    if isinstance(scen, IndependentRoutesScenario):
+        return (f"routes that cannot be guessed -- each trial crosses the obstacle in a lane "
+                f"{scen.lane_offset_mm:g} mm left or right of the straight line, chosen by a fair coin independent "
+                f"of the user and of the start (no lean at the touchdown), and presses at that lane's X; the top "
+                f"between the lanes is blocked by a divider ridge ({where}).")
     if isinstance(scen, TimingScenario):
         (c0, c1), (h0, h1), (p0, p1) = (scen.hesitation_count_range, scen.hesitation_duration_range_s,
                                         scen.press_duration_range_s)
@@ -608,8 +675,8 @@ def _scenario_summary(scen: Scenario) -> str:
                 f"taken ({where}).")
     return ""
 
-_SCENARIO_CLASSES: dict[str, type[_ScenarioBase]] = {c.name: c for c in (PaperScenario, TimingScenario,
-                                                                           TwoRoutesScenario)}
+_SCENARIO_CLASSES: dict[str, type[_ScenarioBase]] = {c.name: c for c in (
+    PaperScenario, TimingScenario, TwoRoutesScenario, IndependentRoutesScenario, DwellScenario)}
 #: The scenario names, the default first.
 SCENARIOS: tuple[str, ...] = tuple(_SCENARIO_CLASSES)
 
@@ -1132,7 +1199,7 @@ def simulate_dataset(
         style_seq, *trial_seqs = user_seq.spawn(1 + n_trials)
         style = _user_style(cfg, np.random.default_rng(style_seq), int(strata[ui]), n_users)
         styles[f"user{ui + 1:02d}"] = _rounded(style)
-        if isinstance(scen, TwoRoutesScenario):
+        if type(scen) is TwoRoutesScenario:  # independent-routes: no user prefers a lane
             styles[f"user{ui + 1:02d}"]["preferred_route"] = "left" if prefs[ui] > 0 else "right"
         for ti, trial_seq in enumerate(trial_seqs):
             user, trial = ui + 1, ti + 1

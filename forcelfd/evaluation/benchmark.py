@@ -4,9 +4,10 @@ Runs on the evaluation engine (:func:`forcelfd.evaluation.cross_validate`); the 
 splits × what is given × learners, and each cell is one engine run.
 
 Datasets (:data:`DATASETS`)
-    ``paper`` — the embedded simulation of the paper's experiment (``data/raw``); ``timing`` and
-    ``two-routes`` — the simulator's scenarios with strong timing variability and with two routes
-    (``data/raw/scenarios/``, :mod:`forcelfd.data.simulate`); ``lasa`` — the LASA handwriting shapes
+    ``paper`` — the embedded simulation of the paper's experiment (``data/raw``); ``timing``, ``two-routes``,
+    ``independent-routes`` and ``dwell`` — the simulator's scenarios with strong timing variability, two routes
+    (each user preferring one), two routes by a fair coin, and long dwells (``data/raw/scenarios/``,
+    :mod:`forcelfd.data.simulate`); ``lasa`` — the LASA handwriting shapes
     (:mod:`forcelfd.data.lasa`), each shape its own dataset of 7 demonstrations, evaluated the way the
     dynamical-systems literature does: each held-out demonstration reproduced from its own start point
     (``given="start"``), with positions in the dataset's nominal mm.
@@ -41,6 +42,7 @@ __all__ = [
     "DATASETS",
     "LASA_CONFIG",
     "REFERENCE_LEARNER",
+    "SCENARIO_DATASETS",
     "SUMMARY_METRICS",
     "benchmark_metrics",
     "load_dataset",
@@ -51,7 +53,9 @@ __all__ = [
 ]
 
 #: Benchmark datasets.
-DATASETS: tuple[str, ...] = ("paper", "timing", "two-routes", "lasa")
+DATASETS: tuple[str, ...] = ("paper", "timing", "two-routes", "independent-routes", "dwell", "lasa")
+#: The simulator's scenarios among :data:`DATASETS` (committed under ``data/raw/scenarios/NAME``).
+SCENARIO_DATASETS: tuple[str, ...] = ("timing", "two-routes", "independent-routes", "dwell")
 #: The configuration of the LASA shapes (2-D position; tolerance and resolution as notebook 13).
 LASA_CONFIG = PipelineConfig(magnitudes=("position",), tolerance=0.005, resolution={"position": 100})
 #: Samples per LASA demonstration in the benchmark (the files' 1000 resampled uniformly in time).
@@ -86,11 +90,12 @@ def load_dataset(name: str, *, root: str | Path | None = None,
     base = Path(root) if root is not None else raw_data_dir()
     if name == "paper":
         return {"paper": load_demonstrations(base)}
-    if name in ("timing", "two-routes"):
+    if name in SCENARIO_DATASETS:
         folder = base / "scenarios" / name
         if not folder.is_dir():
             raise ForceLfDError(f"{folder}: the {name!r} scenario's dataset is missing "
-                                f"(regenerate it: forcelfd simulate --scenario {name} --out {folder})")
+                                f"(regenerate it: forcelfd simulate --scenario {name} --out {folder} "
+                                "--replace-embedded-dataset)")
         return {name: load_demonstrations(folder)}
     if name == "lasa":
         from ..data.lasa import lasa_shapes, load_lasa
@@ -105,15 +110,18 @@ def load_dataset(name: str, *, root: str | Path | None = None,
 
 def benchmark_metrics(lasa: bool):
     """The metrics function of a dataset: :func:`forcelfd.metrics.trajectory_metrics` with the dense robot
-    reference at :data:`JERK_RATE_HZ` (over the reference's duration) and, for LASA, the literature's measures."""
+    reference at :data:`JERK_RATE_HZ` (over the reference's duration), the route error against the fold's training
+    demonstrations, the geometric obstacle check of the dense reference (simulated data) and, for LASA, the
+    literature's measures."""
     from ..method.trajectory import dense_trajectory
     from ..metrics.scores import trajectory_metrics
 
-    def metrics(generated: pd.DataFrame, reference: Demonstration) -> dict[str, float]:
+    def metrics(generated: pd.DataFrame, reference: Demonstration,
+                train: Sequence[Demonstration] | None = None) -> dict[str, float]:
         dense = None
         if generated["tau"].nunique() >= 2:
             dense = dense_trajectory(generated, JERK_RATE_HZ, max(reference.duration, 2.0 / JERK_RATE_HZ))
-        return trajectory_metrics(generated, reference, dense=dense, lasa=lasa)
+        return trajectory_metrics(generated, reference, dense=dense, lasa=lasa, train=train)
 
     return metrics
 

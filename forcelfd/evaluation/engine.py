@@ -55,6 +55,7 @@ optimum (notebook 14 shows it).  The benchmark's default is therefore ``start``.
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -205,14 +206,20 @@ def time_paired_metrics(generated: pd.DataFrame, reference: Demonstration) -> di
     return out
 
 
-def default_metrics(generated: pd.DataFrame, reference: Demonstration) -> dict[str, float]:
-    """Every metric of :func:`forcelfd.metrics.trajectory_metrics` when available, else the time-paired ones."""
-    from ..metrics import scores as metrics
+def default_metrics(generated: pd.DataFrame, reference: Demonstration,
+                    train: Sequence[Demonstration] | None = None) -> dict[str, float]:
+    """Every metric of :func:`forcelfd.metrics.trajectory_metrics` (the route error with ``train``)."""
+    from ..metrics.scores import trajectory_metrics
 
-    full = getattr(metrics, "trajectory_metrics", None)
-    if full is None:
-        return time_paired_metrics(generated, reference)
-    return full(generated, reference)
+    return trajectory_metrics(generated, reference, train=train)
+
+
+def _takes_train(metrics: Callable) -> bool:
+    """Whether a metrics function accepts the training demonstrations (a parameter named ``train``)."""
+    try:
+        return "train" in inspect.signature(metrics).parameters
+    except (TypeError, ValueError):  # a builtin or C callable without a signature
+        return False
 
 
 def failed_mask(df: pd.DataFrame) -> pd.Series:
@@ -271,6 +278,7 @@ def _step(row: dict, what: str, where: str, errors: str, func: Callable, *args, 
 def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, TrajectoryLearner], given: str,
               metrics: Callable, config, n_points: int, cache: KeypointCache, errors: str,
               keep: bool) -> tuple[list[dict], dict]:
+    with_train = _takes_train(metrics)
     from sklearn.base import clone  # here, not at import: scikit-learn costs every command-line call 1 s
 
     train = [demos[j] for j in fold.train]
@@ -295,7 +303,7 @@ def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, Tra
             if gen is not None:
                 if keep:
                     generated[(label, fold.index)] = gen
-                row.update(metrics(gen, test))
+                row.update(metrics(gen, test, train=train) if with_train else metrics(gen, test))
                 info = getattr(est, "fold_info", None)
                 if callable(info):
                     row.update(info(gen))
@@ -333,8 +341,9 @@ def cross_validate(
     given : str
         What each learner is given of the held-out trial (:data:`GIVEN`; default ``"start"``).
     metrics : callable, optional
-        ``metrics(generated, reference) -> dict`` (default: every metric of
-        :func:`forcelfd.metrics.trajectory_metrics`).
+        ``metrics(generated, reference) -> dict``, or ``metrics(generated, reference, train=...)`` when it has a
+        parameter named ``train`` (the fold's preprocessed training demonstrations, for scores such as the route
+        error; default: every metric of :func:`forcelfd.metrics.trajectory_metrics`, with ``train``).
     config : PipelineConfig, optional
         The reference configuration: it selects the ``paper`` split's test trial and defines the key-point
         times of ``given="keypoint-times"`` (default :func:`reference_config`, §3.4).

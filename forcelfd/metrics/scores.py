@@ -35,6 +35,8 @@ import pandas as pd
 
 from ..core.errors import ForceLfDError
 from ..data.types import MAGNITUDES, Demonstration
+from ..data.workspace import workspace_of
+from .routes import ROUTE_METRICS, obstacle_scores, route_error
 
 __all__ = [
     "paired_reference",
@@ -80,6 +82,7 @@ METRICS: dict[str, str] = {
     "time-paired points (2-D, LASA)",
     "velocity_err_mm_s": "velocity error [mm/s]: RMS over time-paired points of the velocity difference's norm "
     "(LASA)",
+    **ROUTE_METRICS,
 }
 #: Optimisation direction of every :data:`METRICS` key: ``"lower"`` (lower is better) for all.
 METRIC_DIRECTIONS: dict[str, str] = dict.fromkeys(METRICS, "lower")
@@ -683,7 +686,7 @@ def _frame_values(frame: pd.DataFrame, columns: Sequence[str], name: str) -> np.
 
 
 def trajectory_metrics(generated: pd.DataFrame, reference: Demonstration, *, dense: pd.DataFrame | None = None,
-                       lasa: bool = False) -> dict[str, float]:
+                       lasa: bool = False, train: Sequence[Demonstration] | None = None) -> dict[str, float]:
     """All the benchmark's metrics that apply to one generated trajectory (keys and units: :data:`METRICS`).
 
     Parameters
@@ -699,6 +702,8 @@ def trajectory_metrics(generated: pd.DataFrame, reference: Demonstration, *, den
     lasa : bool
         Add the LASA measures ``swept_area_mm2`` (2-D positions only) and ``velocity_err_mm_s`` (``vx, vy, ..``
         when both have them, else finite differences of position with respect to ``t``, :func:`numpy.gradient`).
+    train : sequence of Demonstration, optional
+        The preprocessed training demonstrations, for ``route_error_mm``.
 
     Returns
     -------
@@ -711,8 +716,13 @@ def trajectory_metrics(generated: pd.DataFrame, reference: Demonstration, *, den
         ``peak_force_err_n`` and, when the generated force is not either, ``peak_time_err_pct,
         press_width_err_pct`` (:func:`press_metrics`, x 100).  With ``dense``: ``jerk_rms_mm_s3``.  With
         ``lasa``: ``velocity_err_mm_s`` and, for 2-D positions, ``swept_area_mm2`` (:func:`swept_error_area`
-        of the generated points and the reference at their normalised times).  A metric that does not apply is
-        absent from the dict (never NaN).
+        of the generated points and the reference at their normalised times).  With ``train``:
+        ``route_error_mm`` (:func:`forcelfd.metrics.routes.route_error` of the generated points).  When the
+        reference is in the platform frame with ``x y z`` and carries ``meta["scene"]`` (the simulator's
+        datasets, :func:`forcelfd.data.workspace.workspace_of`): ``penetration_mm, collision_pct`` (and
+        ``divider_hit_pct`` with a divider) of the dense reference's path, else of the generated points
+        (:func:`forcelfd.metrics.routes.obstacle_scores`).  A metric that does not apply is absent from the dict
+        (never NaN).
 
     Raises
     ------
@@ -770,4 +780,10 @@ def trajectory_metrics(generated: pd.DataFrame, reference: Demonstration, *, den
             v_ref_full = np.gradient(ref_pos, reference.t, axis=0)
             v_ref = np.column_stack([np.interp(tau, reference.tau, v_ref_full[:, j]) for j in range(len(pos))])
         out["velocity_err_mm_s"] = velocity_error(v_ref, v_gen)
+    if train is not None:
+        out["route_error_mm"] = route_error(gen_pos, [d.get(pos) for d in train])
+    workspace = workspace_of(reference.meta.get("scene"))
+    if workspace is not None and reference.frame == "platform" and list(pos) == ["x", "y", "z"]:
+        path = _frame_values(dense, pos, "dense") if dense is not None else gen_pos
+        out.update(obstacle_scores(path, workspace))
     return {k: float(v) for k, v in out.items()}
