@@ -15,6 +15,7 @@ from hypothesis.extra.numpy import arrays
 from forcelfd.core.errors import ForceLfDError
 from forcelfd.data.types import Demonstration
 from forcelfd.metrics import scores as metrics
+from forcelfd.metrics.executed import EXECUTED_METRICS
 from forcelfd.metrics.scores import (
     METRIC_DIRECTIONS,
     METRICS,
@@ -562,7 +563,7 @@ def test_trajectory_metrics_errors():
 def test_metric_tables():
     assert set(METRIC_DIRECTIONS) == set(METRICS) == BASE_KEYS | FORCE_KEYS | {
         "jerk_rms_mm_s3", "swept_area_mm2", "velocity_err_mm_s", "route_error_mm", "penetration_mm", "collision_pct",
-        "divider_hit_pct"}
+        "divider_hit_pct", *EXECUTED_METRICS}
     assert set(METRIC_DIRECTIONS.values()) == {"lower"}
     units = {"mm": "[mm]", "n": "[N]", "pct": "[%", "s3": "[mm/s^3]", "mm2": "[mm^2]", "s": "[mm/s]"}
     for key, text in METRICS.items():

@@ -25,18 +25,22 @@ def _constant(force_n: float, seconds: float = 2.0, xy=(100.0, 50.0)) -> pd.Data
 
 @pytest.mark.parametrize("force", [1.5, 3.0, 6.0])
 def test_a_constant_force_on_a_flat_platform_converges_to_that_force(force):
-    """Steady state: the fed-forward force less the normal spring's pull, k_z times the contact's penetration
-    (the tip sinks 0.3-0.4 mm into MuJoCo's contact): within 6 % of the commanded force, less at larger forces."""
-    cfg = SceneConfig(obstacle=False)
+    """Feed-forward only, the steady state is the fed-forward force less the normal spring's pull, k_z times the
+    contact's penetration (the tip sinks 0.3-0.4 mm into MuJoCo's contact): within 6 % of the command.  The
+    integral force loop (the default, 10 /s) removes that offset: within 0.5 %."""
     ref = _constant(force)
-    run = play(ref, cfg)
-    last = run.iloc[-100:]  # the last second
+    open_loop = SceneConfig(obstacle=False, force_integral_gain=0.0)
+    last = play(ref, open_loop).iloc[-100:]  # the last second
     depth_m = -last["z"].mean() / 1000.0  # the contact point below the platform surface
-    assert last["normal_n"].mean() == pytest.approx(force - cfg.stiffness_n_m[2] * depth_m, abs=0.005)
-    assert abs(last["normal_n"].mean() - force) / force < 0.06
+    assert last["normal_n"].mean() == pytest.approx(force - open_loop.stiffness_n_m[2] * depth_m, abs=0.005)
+    assert 0.005 < (force - last["normal_n"].mean()) / force < 0.06
+    cfg = SceneConfig(obstacle=False)
+    run = play(ref, cfg)
+    last = run.iloc[-100:]
+    assert last["normal_n"].mean() == pytest.approx(force, rel=0.005)
     assert last["normal_n"].std() < 0.01  # no chatter
     s = scores(run, ref, cfg)
-    assert s["contact_kept_pct"] == 100.0 and s["normal_force_rmse_n"] < 0.15  # the offset above, and no spike
+    assert s["contact_kept_pct"] == 100.0 and s["normal_force_rmse_n"] < 0.15  # the settling, and no spike
     assert s["tracking_rmse_mm"] < 0.5  # it stays where it was told, 0.3-0.4 mm into the contact
 
 
@@ -49,14 +53,14 @@ def test_the_tip_lifts_off_when_the_reference_force_is_zero_and_the_target_above
 
 
 def test_replaying_demonstrations_keeps_contact_and_presses_as_demonstrated():
-    """The ceiling on four embedded trials: every contact sample kept, the normal force within 0.7 N RMS (the
-    whole set: README)."""
+    """The ceiling on four embedded trials: every contact sample kept, the normal force within 0.4 N RMS (all 30
+    within 0.30 N with the integral force loop: notebook 15)."""
     for d in load_demonstrations(RAW)[:4]:
         p = preprocess(d)
         ref = reference_from(pd.DataFrame(p.values, columns=p.columns).assign(t=p.t), p.meta["sensor_to_platform"])
         s = scores(play(ref), ref)
         assert s["contact_kept_pct"] == 100.0, (p.name, s)
-        assert s["normal_force_rmse_n"] < 0.7 and s["tracking_rmse_mm"] < 2.5, (p.name, s)
+        assert s["normal_force_rmse_n"] < 0.4 and s["tracking_rmse_mm"] < 2.5, (p.name, s)
 
 
 def test_bad_references_and_settings_are_named():
@@ -69,6 +73,8 @@ def test_bad_references_and_settings_are_named():
         play(bad)
     with pytest.raises(ForceLfDError, match="stiffness"):
         SceneConfig(stiffness_n_m=(1.0, -1.0, 1.0))
+    with pytest.raises(ForceLfDError, match="force_integral_gain"):
+        SceneConfig(force_integral_gain=-1.0)
     with pytest.raises(ForceLfDError, match="samples"):
         scores(play(ref, SceneConfig(obstacle=False)).iloc[:-1], ref)
 
@@ -94,3 +100,55 @@ def test_cli_playback_without_contact_writes_null_scores(tmp_path, capsys):
     assert main(["playback", str(csv), "--force-frame", "platform", "--flat", "--out", str(tmp_path / "pb")]) == 0
     got = json.loads((tmp_path / "pb" / "scores.json").read_text())  # strict JSON: no NaN
     assert got["contact_kept_pct"] is None and got["n_contact_samples"] == 0
+
+
+# ---------------------------------------------------------------------- the divider and executed scores
+def _lane_demos():
+    from forcelfd.data.workspace import workspace_of
+
+    demos = [preprocess(d) for d in load_demonstrations(RAW / "scenarios" / "independent-routes")]
+    return demos, workspace_of(demos[0].meta["scene"])
+
+
+def test_a_reference_through_the_divider_is_blocked_by_it_in_the_physics():
+    """A straight reference over the middle of the top runs into the divider: the stylus touches it and is held
+    back (the tracking error grows to centimetres); the same reference 20 mm to the side, in a lane, is clear."""
+    from forcelfd.data.workspace import Workspace
+
+    ws = Workspace(lane_offset_mm=20.0)
+    g = ws.geometry
+    t = np.arange(0.0, 8.0, 0.01)
+    u = np.linspace(0.0, g.u_end, len(t))
+    for lateral, blocked in ((0.0, True), (20.0, False)):
+        pos = g.p1 + u[:, None] * g.d + lateral * g.lat + g.height(u)[:, None] * g.up
+        ref = pd.DataFrame({"t": t, "x": pos[:, 0], "y": pos[:, 1], "z": pos[:, 2], "fx": 0.0, "fy": 0.0,
+                            "fz": -2.0})
+        run = play(ref, None, ws)
+        assert run["divider_contact"].any() == blocked
+        err = np.linalg.norm(run[["x", "y", "z"]].to_numpy() - pos, axis=1)
+        assert (err.max() > 10.0) == blocked, (lateral, err.max())
+    assert "divider_contact" not in play(_constant(1.0), SceneConfig(obstacle=False)).columns
+
+
+def test_executed_metrics_of_the_held_out_demonstration_itself_and_of_a_hedge():
+    """Replaying the held-out trial is the ceiling (contact kept, no divider contact); the time-wise average of a
+    left and a right trial runs into the divider in the physics too."""
+    from forcelfd.playback import executed_metrics
+
+    demos, ws = _lane_demos()
+    test = demos[0]
+    own = pd.DataFrame(test.values, columns=test.columns).assign(t=test.t)
+    m = executed_metrics(own, test)
+    assert m["exec_contact_lost_pct"] == 0.0 and m["exec_divider_contact_pct"] == 0.0
+    assert m["exec_force_rmse_n"] < 0.7 and m["exec_tracking_mm"] < 2.5
+    lane = np.array([np.sign((d.get("position")[len(d.t) // 2] - ws.geometry.p1) @ ws.geometry.lat) for d in demos])
+    left, right = demos[int(np.argmax(lane > 0))], demos[int(np.argmax(lane < 0))]
+    tau = test.tau
+    cols = list(test.columns)
+    avg = 0.5 * (np.column_stack([np.interp(tau, left.tau, left.values[:, j]) for j in range(len(cols))])
+                 + np.column_stack([np.interp(tau, right.tau, right.values[:, j]) for j in range(len(cols))]))
+    hedge = pd.DataFrame(avg, columns=cols).assign(t=test.t)
+    m = executed_metrics(hedge, test)
+    assert m["exec_divider_contact_pct"] > 5.0 and m["exec_divider_depth_mm"] > 0.0
+    with pytest.raises(ForceLfDError, match="platform frame"):
+        executed_metrics(own, load_demonstrations(RAW)[0])

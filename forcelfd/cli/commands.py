@@ -387,7 +387,8 @@ def cmd_benchmark(args) -> int:
     from ..evaluation.benchmark import run_benchmark, summarise, summary_markdown, write_benchmark
 
     folds = run_benchmark(args.datasets, args.methods, given=args.given, splits=args.split, n_jobs=args.jobs,
-                          seed=args.seed, progress=not args.no_progress, lasa_shapes=args.lasa_shapes)
+                          seed=args.seed, progress=not args.no_progress, lasa_shapes=args.lasa_shapes,
+                          playback=args.playback)
     from ..evaluation.engine import check_every_method_ran, failed_mask
 
     failed = folds[failed_mask(folds)]
@@ -627,6 +628,10 @@ def build_parser() -> argparse.ArgumentParser:
                                          "(leave one user out; skipped for LASA, which has no users); default all")
     s.add_argument("--lasa-shapes", nargs="+", action=_ListAction, valid=None, default=None, metavar="SHAPE",
                    help="restrict LASA to these shapes (default all 30)")
+    s.add_argument("--playback", choices=("stylus",), default=None,
+                   help="also execute every fold's output on this simulated robot (MuJoCo) and score the contact "
+                        "it achieves: contact lost, normal-force RMSE and press-peak error against the held-out "
+                        "demonstration, tracking, divider contact (simulated datasets; ~0.2 s CPU per fold)")
     s.add_argument("--jobs", type=int, default=1, help="parallel workers (identical numbers; default 1)")
     s.add_argument("--seed", type=int, default=0, help="seed of the learners that take one (default 0)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")

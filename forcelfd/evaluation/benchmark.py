@@ -42,6 +42,7 @@ __all__ = [
     "DATASETS",
     "LASA_CONFIG",
     "REFERENCE_LEARNER",
+    "PLAYBACK_ROBOTS",
     "SCENARIO_DATASETS",
     "SUMMARY_METRICS",
     "benchmark_metrics",
@@ -66,8 +67,12 @@ JERK_RATE_HZ = 100.0
 SUMMARY_METRICS: tuple[str, ...] = (
     "rmse_euclid_mm", "rmse_axis_mm", "dtw_mm", "frechet_mm", "endpoint_mm", "force_rmse_n", "force_dtw_rmse_n",
     "peak_force_err_n", "peak_time_err_pct", "press_width_err_pct", "jerk_rms_mm_s3", "swept_area_mm2",
-    "velocity_err_mm_s",
+    "velocity_err_mm_s", "route_error_mm", "penetration_mm", "collision_pct", "divider_hit_pct",
+    "exec_contact_lost_pct", "exec_force_rmse_n", "exec_peak_err_n", "exec_tracking_mm", "exec_divider_contact_pct",
+    "exec_divider_depth_mm",
 )
+#: Robots that ``playback=`` can execute every fold's output on (:mod:`forcelfd.playback`).
+PLAYBACK_ROBOTS: tuple[str, ...] = ("stylus",)
 
 
 def load_dataset(name: str, *, root: str | Path | None = None,
@@ -108,11 +113,12 @@ def load_dataset(name: str, *, root: str | Path | None = None,
                         "folder (CSV per trial + metadata.json)")
 
 
-def benchmark_metrics(lasa: bool):
+def benchmark_metrics(lasa: bool, playback: str | None = None):
     """The metrics function of a dataset: :func:`forcelfd.metrics.trajectory_metrics` with the dense robot
     reference at :data:`JERK_RATE_HZ` (over the reference's duration), the route error against the fold's training
     demonstrations, the geometric obstacle check of the dense reference (simulated data) and, for LASA, the
-    literature's measures."""
+    literature's measures; with ``playback="stylus"`` also the executed scores of the reference on the simulated
+    stylus (:func:`forcelfd.playback.executed_metrics`, simulated data with force only)."""
     from ..method.trajectory import dense_trajectory
     from ..metrics.scores import trajectory_metrics
 
@@ -121,7 +127,13 @@ def benchmark_metrics(lasa: bool):
         dense = None
         if generated["tau"].nunique() >= 2:
             dense = dense_trajectory(generated, JERK_RATE_HZ, max(reference.duration, 2.0 / JERK_RATE_HZ))
-        return trajectory_metrics(generated, reference, dense=dense, lasa=lasa, train=train)
+        out = trajectory_metrics(generated, reference, dense=dense, lasa=lasa, train=train)
+        if (playback is not None and dense is not None and reference.meta.get("scene") is not None
+                and all(c in dense.columns for c in ("x", "y", "z", "fx", "fy", "fz"))):
+            from ..playback import executed_metrics
+
+            out.update(executed_metrics(dense, reference))
+        return out
 
     return metrics
 
@@ -142,7 +154,7 @@ def _tasks(datasets: Mapping[str, Mapping[str, list[Demonstration]]], splits: Se
     return tasks
 
 
-def _run_task(task: tuple, methods: Sequence[str], seed: int) -> pd.DataFrame:
+def _run_task(task: tuple, methods: Sequence[str], seed: int, playback: str | None = None) -> pd.DataFrame:
     from ..learners import registry as learners
 
     ds, sub, demos, split, given, cfg, lasa = task
@@ -152,7 +164,8 @@ def _run_task(task: tuple, methods: Sequence[str], seed: int) -> pd.DataFrame:
         if "seed" in est.get_params():
             est.set_params(seed=seed)
         templates[m] = est
-    df = cross_validate(templates, demos, split=split, given=given, metrics=benchmark_metrics(lasa), config=cfg)
+    df = cross_validate(templates, demos, split=split, given=given, metrics=benchmark_metrics(lasa, playback),
+                        config=cfg)
     df.insert(0, "subset", sub)
     df.insert(0, "dataset", ds)
     return df
@@ -168,6 +181,7 @@ def run_benchmark(
     seed: int = 0,
     progress: bool = False,
     lasa_shapes: Sequence[str] | None = None,
+    playback: str | None = None,
 ) -> pd.DataFrame:
     """Run the benchmark grid; one row per dataset × split × given × method × fold.
 
@@ -187,6 +201,9 @@ def run_benchmark(
         A tqdm progress bar over the grid's cells.
     lasa_shapes : sequence of str, optional
         Restrict LASA to these shapes.
+    playback : {"stylus"}, optional
+        Also execute every fold's output on this simulated robot and score the contact it achieves (simulated
+        datasets; :func:`forcelfd.playback.executed_metrics`).
 
     Returns
     -------
@@ -203,6 +220,8 @@ def run_benchmark(
     for g in given:
         if g not in GIVEN:
             raise ForceLfDError(f"unknown given {g!r}; expected one of {', '.join(GIVEN)}")
+    if playback is not None and playback not in PLAYBACK_ROBOTS:
+        raise ForceLfDError(f"unknown playback robot {playback!r}; expected one of {', '.join(PLAYBACK_ROBOTS)}")
     for s in splits:
         if s not in SPLITS:
             raise ForceLfDError(f"unknown split {s!r}; expected one of {', '.join(SPLITS)}")
@@ -222,11 +241,12 @@ def run_benchmark(
             from tqdm.auto import tqdm
 
             it = tqdm(tasks, desc="benchmark", unit="cell")
-        parts = [_run_task(t, methods, seed) for t in it]
+        parts = [_run_task(t, methods, seed, playback) for t in it]
     else:
         from joblib import Parallel, delayed
 
-        gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_run_task)(t, methods, seed) for t in tasks)
+        gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_run_task)(t, methods, seed, playback)
+                                                           for t in tasks)
         if progress:
             from tqdm.auto import tqdm
 

@@ -9,8 +9,9 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=['routes', 'scores'],
+    submodules=['executed', 'routes', 'scores'],
     submod_attrs={
+        'executed': ['EXECUTED_METRICS'],
         'routes': ['COLLISION_TOLERANCE_MM', 'ROUTE_METRICS', 'obstacle_scores', 'path_distance', 'route_error'],
         'scores': [
             'METRICS', 'METRIC_DIRECTIONS', 'dtw_aligned_rmse', 'dtw_distance', 'dtw_path', 'endpoint_error',

@@ -36,6 +36,7 @@ import pandas as pd
 from ..core.errors import ForceLfDError
 from ..data.types import MAGNITUDES, Demonstration
 from ..data.workspace import workspace_of
+from .executed import EXECUTED_METRICS
 from .routes import ROUTE_METRICS, obstacle_scores, route_error
 
 __all__ = [
@@ -83,6 +84,7 @@ METRICS: dict[str, str] = {
     "velocity_err_mm_s": "velocity error [mm/s]: RMS over time-paired points of the velocity difference's norm "
     "(LASA)",
     **ROUTE_METRICS,
+    **EXECUTED_METRICS,
 }
 #: Optimisation direction of every :data:`METRICS` key: ``"lower"`` (lower is better) for all.
 METRIC_DIRECTIONS: dict[str, str] = dict.fromkeys(METRICS, "lower")

@@ -11,7 +11,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submodules=["run", "scene"],
     submod_attrs={
-        "run": ["CONTACT_ON_N", "play", "reference_from", "scores"],
+        "run": ["CONTACT_ON_N", "EXECUTED_METRICS", "executed_metrics", "play", "reference_from",
+                "replay_ceiling", "scores"],
         "scene": ["SceneConfig", "scene_xml", "surface_height", "surface_normal"],
     },
 )

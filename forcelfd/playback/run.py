@@ -18,9 +18,13 @@ import numpy as np
 import pandas as pd
 
 from ..core.errors import ForceLfDError
+from ..data.types import Demonstration
+from ..data.workspace import Workspace, workspace_of
+from ..metrics.executed import EXECUTED_METRICS
 from .scene import SceneConfig, scene_xml, surface_normal
 
-__all__ = ["CONTACT_ON_N", "play", "reference_from", "scores"]
+__all__ = ["CONTACT_ON_N", "EXECUTED_METRICS", "executed_metrics", "play", "reference_from", "replay_ceiling",
+           "scores"]
 
 #: A reference sample is in contact when its force magnitude exceeds this [N] (the preprocessing's contact_on).
 CONTACT_ON_N = 1.0
@@ -69,7 +73,8 @@ def reference_from(frame: pd.DataFrame, sensor_to_platform=None) -> pd.DataFrame
     return out
 
 
-def play(reference: pd.DataFrame, config: SceneConfig | None = None) -> pd.DataFrame:
+def play(reference: pd.DataFrame, config: SceneConfig | None = None, workspace: Workspace | None = None
+         ) -> pd.DataFrame:
     """Follow ``reference`` with the stylus; the achieved run at the reference's times.
 
     Parameters
@@ -78,23 +83,27 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None) -> pd.DataF
         ``t`` [s], ``x, y, z`` [mm] (contact point) and ``fx, fy, fz`` [N] (force of the tool on the platform),
         platform frame.
     config : SceneConfig, optional
+    workspace : Workspace, optional
+        The dataset's solids (:func:`forcelfd.data.workspace.workspace_of`; default the simulator's default
+        geometry): a lane scenario's divider is then in the scene.
 
     Returns
     -------
     DataFrame
         ``t``, the achieved contact point ``x, y, z`` [mm] (tip centre minus the radius along the surface
         normal), the contact force of the tool on the platform ``fx, fy, fz`` [N], ``normal_n`` (its component
-        into the surface, >= 0) and ``contact`` (bool).  ``attrs["seconds"]`` is the wall-clock time and
-        ``attrs["steps"]`` the physics steps.
+        into the surface, >= 0), ``contact`` (bool) and, with a divider, ``divider_contact`` (bool: the tip
+        touches it) and ``divider_depth_mm`` (how deep the tip is in its contact, 0 when not touching).
+        ``attrs["seconds"]`` is the wall-clock time and ``attrs["steps"]`` the physics steps.
     """
     import mujoco
 
     c = config or SceneConfig()
     t, p, f = _columns(reference)
-    normal = surface_normal(p[:, :2], c.obstacle)
+    normal = surface_normal(p[:, :2], c.obstacle, workspace)
     centre = p + c.tip_radius_mm * normal  # [mm]
     start = centre[0]
-    model = mujoco.MjModel.from_xml_string(scene_xml(c, start))
+    model = mujoco.MjModel.from_xml_string(scene_xml(c, start, workspace))
     data = mujoco.MjData(model)
     dt = model.opt.timestep
     settle = int(round(c.settle_s / dt))  # steps holding the first state before the reference's clock starts
@@ -104,15 +113,28 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None) -> pd.DataF
     ff = np.column_stack([np.interp(ts, t, f[:, j]) for j in range(3)])
     ff[:, 2] += c.tip_mass_kg * _G  # weight compensation
     ctrl = np.hstack([target / 1000.0, ff])
+    # the integral force loop (SceneConfig.force_integral_gain): the reference's normal force at every step,
+    # the loop active only where the reference is in contact
+    ki, limit = c.force_integral_gain * dt, c.force_integral_limit_n
+    n_step = np.column_stack([np.interp(ts, t, normal[:, j]) for j in range(3)])
+    f_ref_n = -((np.column_stack([np.interp(ts, t, f[:, j]) for j in range(3)])) * n_step).sum(axis=1)
+    active = np.interp(ts, t, (np.linalg.norm(f, axis=1) > CONTACT_ON_N).astype(float)) > 0.5
+    integral = 0.0
     tip = model.geom("tip").id
+    divider = model.geom("divider").id if c.obstacle and workspace is not None and workspace.divider_box else -1
     # the achieved run is sampled at the reference's times: the step nearest to each
     record_at = np.minimum(settle + np.round(t / dt).astype(int), steps - 1)
     rec = np.zeros((len(t), 7))
+    div = np.zeros(len(t))
     force6 = np.zeros(6)
     j = 0
     w0 = time.perf_counter()
     for k in range(steps):
         data.ctrl[:] = ctrl[k]
+        if ki > 0.0:
+            if active[k]:
+                integral = min(max(integral + ki * (f_ref_n[k] - data.sensordata[0]), -limit), limit)
+            data.ctrl[3:6] -= integral * n_step[k]
         mujoco.mj_step(model, data)
         while j < len(t) and record_at[j] == k:
             total = np.zeros(3)
@@ -120,6 +142,8 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None) -> pd.DataF
                 con = data.contact[i]
                 if tip not in (con.geom1, con.geom2):
                     continue
+                if divider in (con.geom1, con.geom2):
+                    div[j] = max(div[j], -con.dist * 1000.0, 1e-9)
                 mujoco.mj_contactForce(model, data, i, force6)
                 world = con.frame.reshape(3, 3).T @ force6[:3]  # the force on geom2, in world coordinates
                 total += world if con.geom2 == tip else -world  # the force of the surface on the tip
@@ -127,12 +151,15 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None) -> pd.DataF
             rec[j, 3:6] = -total  # the tool's force on the platform
             j += 1
     seconds = time.perf_counter() - w0
-    n_now = surface_normal(rec[:, :2], c.obstacle)
+    n_now = surface_normal(rec[:, :2], c.obstacle, workspace)
     point = rec[:, :3] - c.tip_radius_mm * n_now
     normal_n = np.maximum(-(rec[:, 3:6] * n_now).sum(axis=1), 0.0)
     out = pd.DataFrame({"t": t, "x": point[:, 0], "y": point[:, 1], "z": point[:, 2],
                         "fx": rec[:, 3], "fy": rec[:, 4], "fz": rec[:, 5], "normal_n": normal_n,
                         "contact": normal_n > TOUCH_N})
+    if divider >= 0:
+        out["divider_contact"] = div > 0
+        out["divider_depth_mm"] = np.where(div > 1e-9, div, 0.0)
     out.attrs.update(seconds=seconds, steps=steps)
     return out
 
@@ -166,3 +193,85 @@ def scores(achieved: pd.DataFrame, reference: pd.DataFrame, config: SceneConfig 
         "tracking_rmse_mm": float(np.sqrt(np.mean(track ** 2))),
         "n_contact_samples": int(on.sum()),
     }
+
+
+def executed_metrics(reference: pd.DataFrame, demonstration: Demonstration, config: SceneConfig | None = None
+                     ) -> dict[str, float]:
+    """Execute a learner's reference on the stylus and score what it achieves against the held-out demonstration.
+
+    Parameters
+    ----------
+    reference : DataFrame
+        The robot reference, ``t`` [s] from 0 over the demonstration's duration, positions ``x, y, z`` [mm] in
+        the platform frame and force ``fx, fy, fz`` [N] in the demonstration's force frame (a learner's output
+        densely resampled, :func:`forcelfd.method.trajectory.dense_trajectory`).
+    demonstration : Demonstration
+        The preprocessed held-out demonstration (platform-frame positions; its ``meta`` gives the
+        sensor->platform rotation when its force is in the sensor frame, and ``meta["scene"]`` the workspace).
+    config : SceneConfig, optional
+
+    Returns
+    -------
+    dict
+        :data:`EXECUTED_METRICS`' keys (the divider's only in a lane scenario); times are paired by normalised time.
+    """
+    if demonstration.frame != "platform":
+        raise ForceLfDError(f"executed_metrics: {demonstration.label}: positions must be in the platform frame "
+                            "(pass the preprocessed demonstration)")
+    c = config or SceneConfig()
+    workspace = workspace_of(demonstration.meta.get("scene")) or Workspace()
+    s2p = demonstration.meta.get("sensor_to_platform")
+    ref = reference_from(reference, s2p)
+    achieved = play(ref, c, workspace)
+    demo = reference_from(pd.DataFrame(demonstration.values, columns=demonstration.columns)
+                          .assign(t=demonstration.t), s2p)
+    _, p_demo, f_demo = _columns(demo)
+    t_run = achieved["t"].to_numpy(float)
+    tau_run = (t_run - t_run[0]) / max(t_run[-1] - t_run[0], 1e-12)
+    n_demo = surface_normal(p_demo[:, :2], c.obstacle, workspace)
+    demo_normal = -(f_demo * n_demo).sum(axis=1)
+    on = np.interp(tau_run, demonstration.tau, (np.linalg.norm(f_demo, axis=1) > CONTACT_ON_N).astype(float)) > 0.5
+    want = np.interp(tau_run, demonstration.tau, demo_normal)
+    got = achieved["normal_n"].to_numpy(float)
+    _, p_ref, _ = _columns(ref)
+    track = np.linalg.norm(achieved[["x", "y", "z"]].to_numpy(float) - p_ref, axis=1)
+    out = {
+        "exec_contact_lost_pct": (float(100.0 * (~achieved["contact"].to_numpy(bool)[on]).mean()) if on.any()
+                                  else np.nan),
+        "exec_force_rmse_n": float(np.sqrt(np.mean((got[on] - want[on]) ** 2))) if on.any() else np.nan,
+        "exec_peak_err_n": float(abs(got.max() - demo_normal.max())),
+        "exec_tracking_mm": float(np.sqrt(np.mean(track ** 2))),
+    }
+    if workspace.divider_box is not None:
+        out["exec_divider_contact_pct"] = float(100.0 * achieved["divider_contact"].mean())
+        out["exec_divider_depth_mm"] = float(achieved["divider_depth_mm"].max())
+    return {k: v for k, v in out.items() if np.isfinite(v)}
+
+
+def replay_ceiling(demos, config: SceneConfig | None = None) -> pd.DataFrame:
+    """The ceiling: each preprocessed demonstration played back as its own reference, scored against itself.
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        Preprocessed (platform-frame positions, force in the sensor frame with ``meta["sensor_to_platform"]``).
+    config : SceneConfig, optional
+
+    Returns
+    -------
+    DataFrame
+        One row per demonstration: ``trial``, :func:`scores`' keys and ``cpu_seconds`` (process time of the run).
+    """
+    rows = []
+    for d in demos:
+        if d.frame != "platform":
+            raise ForceLfDError(f"replay_ceiling: {d.label}: positions must be in the platform frame "
+                                "(pass preprocessed demonstrations)")
+        ref = reference_from(pd.DataFrame(d.values, columns=d.columns).assign(t=d.t), d.meta.get("sensor_to_platform"))
+        ws = workspace_of(d.meta.get("scene"))
+        t0 = time.process_time()
+        run = play(ref, config, ws)
+        cpu = time.process_time() - t0
+        rows.append({"trial": d.name, **scores(run, ref, config), "cpu_seconds": cpu,
+                     "duration_s": float(ref["t"].iloc[-1] - ref["t"].iloc[0])})
+    return pd.DataFrame(rows)
