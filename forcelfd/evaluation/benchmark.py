@@ -46,6 +46,7 @@ __all__ = [
     "SCENARIO_DATASETS",
     "SUMMARY_METRICS",
     "benchmark_metrics",
+    "fold_references",
     "load_dataset",
     "run_benchmark",
     "summarise",
@@ -171,6 +172,54 @@ def _run_task(task: tuple, methods: Sequence[str], seed: int, playback: str | No
     return df
 
 
+def fold_references(demos: Sequence[Demonstration], methods: Sequence[str], test_index: int, *,
+                    given: str = "start", seed: int = 0) -> tuple[Demonstration, dict[str, pd.DataFrame]]:
+    """Every learner's dense robot reference for one leave-one-out fold, as the benchmark generates it.
+
+    Parameters
+    ----------
+    demos : sequence of Demonstration
+        A simulated dataset (raw, as loaded); the benchmark's configuration follows it (§3.4 via
+        :func:`forcelfd.method.presets.fit_to_data`).
+    methods : sequence of str
+        Learner names.
+    test_index : int
+        The held-out demonstration; the others train.
+    given : str
+        What each learner receives (:data:`forcelfd.evaluation.GIVEN`).
+    seed : int
+        Seed of the learners that take one.
+
+    Returns
+    -------
+    (Demonstration, dict)
+        The preprocessed held-out demonstration and ``{method: dense reference}`` (``t`` [s] at
+        :data:`JERK_RATE_HZ` over its duration and the learner's feature columns), for
+        :func:`forcelfd.playback.play` via :func:`forcelfd.playback.reference_from`.
+    """
+    from ..learners import registry as learners
+    from ..method.preprocessing import ensure_preprocessed
+    from ..method.trajectory import dense_trajectory
+    from .engine import Fold
+
+    cfg = fit_to_data(EXPERIMENTS["3.4"].config, demos)[0]
+    if not 0 <= int(test_index) < len(demos):
+        raise ForceLfDError(f"fold_references: test_index must be in 0..{len(demos) - 1}, got {test_index!r}")
+    fold = Fold(index=0, test=int(test_index), train=tuple(i for i in range(len(demos)) if i != int(test_index)))
+    templates = {}
+    for m in methods:
+        est = learners.make(m, cfg)
+        if "seed" in est.get_params():
+            est.set_params(seed=seed)
+        templates[m] = est
+    _, generated = cross_validate(templates, demos, split=[fold], given=given, config=cfg, errors="raise",
+                                  metrics=lambda g, r: {}, return_generated=True)
+    test = ensure_preprocessed([demos[int(test_index)]], cfg.preprocess)[0]
+    dense = {m: dense_trajectory(generated[(m, 0)], JERK_RATE_HZ, max(test.duration, 2.0 / JERK_RATE_HZ))
+             for m in methods}
+    return test, dense
+
+
 def run_benchmark(
     datasets: Sequence[str] | Mapping[str, Mapping[str, list[Demonstration]]] = DATASETS,
     methods: Sequence[str] | None = None,
@@ -245,13 +294,22 @@ def run_benchmark(
     else:
         from joblib import Parallel, delayed
 
-        gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_run_task)(t, methods, seed, playback)
-                                                           for t in tasks)
+        # one unit of work per cell and learner, so that the workers stay busy when the cells are few (a learner's
+        # rows do not depend on the others'); the rows are put back in the serial order: cell, fold, learner
+        units = [(i, m) for i in range(len(tasks)) for m in methods]
+        gen = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(_run_task)(tasks[i], [m], seed, playback)
+                                                           for i, m in units)
         if progress:
             from tqdm.auto import tqdm
 
-            gen = tqdm(gen, total=len(tasks), desc="benchmark", unit="cell")
-        parts = list(gen)
+            gen = tqdm(gen, total=len(units), desc="benchmark", unit="cell x learner")
+        per_unit = list(gen)
+        rank = {m: j for j, m in enumerate(methods)}
+        parts = []
+        for i in range(len(tasks)):
+            cell = pd.concat([per_unit[k] for k, (ti, _) in enumerate(units) if ti == i], ignore_index=True)
+            order = np.lexsort((cell["method"].map(rank).to_numpy(), cell["fold"].to_numpy()))
+            parts.append(cell.iloc[order].reset_index(drop=True))
     df = pd.concat(parts, ignore_index=True)
     df.attrs["seconds"] = time.perf_counter() - t0
     return df

@@ -22,8 +22,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
             'source_cell_index',
         ],
         'readme': [
-            'SECTIONS', 'benchmark_section', 'collect_records', 'render', 'stale_sections', 'update_readme',
-            'update_section', 'without_timings',
+            'SECTIONS', 'benchmark_section', 'closing_the_loop_section', 'collect_records', 'render',
+            'stale_sections', 'update_readme', 'update_section', 'without_timings',
         ],
         'reproduce': [
             'EXPECTED_SECONDS', 'check_records', 'default_jobs', 'keep_unchanged_figures', 'notebook_paths',

@@ -28,10 +28,11 @@ __all__ = ["EXPECTED_SECONDS", "check_records", "default_jobs", "notebook_paths"
            "pinned_numerics",
            "keep_unchanged_figures", "reproduce", "same_picture"]
 
-#: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15).  Only the order
-#: they give matters: with several jobs the longest start first.  Other notebooks count :data:`DEFAULT_SECONDS`.
+#: Seconds of the longest notebooks' full runs (measured on the 2-core machine, 2026-12-15; 15: 2026-12-18).
+#: Only the order they give matters: with several jobs the longest start first.  Other notebooks count
+#: :data:`DEFAULT_SECONDS`.
 EXPECTED_SECONDS: dict[str, float] = {
-    "14_benchmark": 156.0, "13_lasa_benchmark": 102.0, "11_sensitivity_analysis": 58.0,
+    "15_closing_the_loop": 234.0, "14_benchmark": 156.0, "13_lasa_benchmark": 102.0, "11_sensitivity_analysis": 58.0,
     "12_method_comparison": 16.0,
 }
 DEFAULT_SECONDS = 10.0
