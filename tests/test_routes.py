@@ -162,3 +162,45 @@ def test_engine_hands_the_fold_training_set_to_a_metrics_function_that_asks():
     old_style = cross_validate({"mean": registry.make("mean")}, demos, split="loo",
                                metrics=lambda g, r: {"k": 1.0})
     assert (old_style["k"] == 1.0).all()
+
+
+def test_benchmark_playback_command_adds_the_executed_scores(tmp_path, capsys):
+    """`forcelfd benchmark --playback stylus` on a lane scenario's paper split: the executed scores are in every
+    fold row; the same run without --playback has the same reference scores and none executed."""
+    pytest.importorskip("mujoco")
+    from forcelfd.cli.commands import main
+
+    common = ["benchmark", "--datasets", "independent-routes", "--methods", "mean,nearest", "--split", "paper",
+              "--no-progress"]
+    assert main([*common, "--playback", "stylus", "--out", str(tmp_path / "pb")]) == 0
+    assert main([*common, "--out", str(tmp_path / "plain")]) == 0
+    capsys.readouterr()
+    pb = pd.read_csv(tmp_path / "pb" / "folds.csv")
+    plain = pd.read_csv(tmp_path / "plain" / "folds.csv")
+    executed = ["exec_contact_lost_pct", "exec_force_rmse_n", "exec_peak_err_n", "exec_tracking_mm",
+                "exec_divider_contact_pct", "exec_divider_depth_mm"]
+    assert set(executed) <= set(pb.columns) and not set(executed) & set(plain.columns)
+    assert pb[executed].notna().all().all()
+    for col in ("rmse_euclid_mm", "route_error_mm", "penetration_mm", "collision_pct", "divider_hit_pct"):
+        np.testing.assert_allclose(pb[col], plain[col], rtol=1e-12)
+    near = pb[pb["method"] == "nearest"].iloc[0]
+    assert near["exec_divider_contact_pct"] == 0.0 and near["exec_force_rmse_n"] < 3.0
+    assert "exec_force_rmse_n_mean" in pd.read_csv(tmp_path / "pb" / "summary.csv").columns
+    assert main([*common, "--playback", "panda", "--out", str(tmp_path / "x")]) == 2
+    assert "panda" in capsys.readouterr().err
+
+
+def test_fold_references_are_the_benchmark_s_references():
+    from forcelfd.evaluation.benchmark import fold_references, load_dataset, run_benchmark
+
+    demos = load_dataset("independent-routes")["independent-routes"]
+    test, refs = fold_references(demos, ["mean", "nearest"], 3)
+    assert test.name == demos[3].name and test.frame == "platform"
+    rows = run_benchmark({"independent-routes": {"independent-routes": demos}}, ["mean", "nearest"], splits=["loo"])
+    for m, ref in refs.items():
+        assert ref["t"].iloc[0] == 0.0 and ref["t"].iloc[-1] == pytest.approx(test.duration, abs=0.011)
+        want = rows[(rows["method"] == m) & (rows["test_index"] == 3)]["penetration_mm"].item()
+        ws = workspace_of(test.meta["scene"])
+        assert obstacle_scores(ref[["x", "y", "z"]].to_numpy(), ws)["penetration_mm"] == pytest.approx(want)
+    with pytest.raises(ForceLfDError, match="test_index"):
+        fold_references(demos, ["mean"], 99)

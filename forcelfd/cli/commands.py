@@ -218,6 +218,26 @@ class _ListAction(argparse.Action):
         setattr(namespace, self.dest, items)
 
 
+class _GivenValues(tuple):
+    """What ``--given`` accepts: the named conditions and any ``prefix:F`` (checked by
+    :func:`forcelfd.method.learner.check_given`)."""
+
+    def __contains__(self, value: object) -> bool:
+        from ..method.learner import check_given
+
+        try:
+            check_given(value)
+        except ForceLfDError:
+            return False
+        return True
+
+
+def _given_values() -> tuple[str, ...]:
+    from ..method.learner import GIVEN
+
+    return _GivenValues((*GIVEN, "prefix:F"))
+
+
 def _learner_names() -> tuple[str, ...]:
     from ..learners.registry import names
 
@@ -621,8 +641,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--methods", nargs="+", action=_ListAction, valid=_learner_names, default=None, metavar="NAME",
                    help="learners, space- or comma-separated (default every registered learner; see "
                         "forcelfd.learners.names())")
-    s.add_argument("--given", nargs="+", action=_ListAction, valid=GIVEN, default=["start"], metavar="WHAT",
-                   help=f"what each learner is given of the held-out trial: {', '.join(GIVEN)} (default start)")
+    s.add_argument("--given", nargs="+", action=_ListAction, valid=_given_values, default=["start"], metavar="WHAT",
+                   help=f"what each learner is given of the held-out trial: {', '.join(GIVEN)}, or prefix:F (the "
+                        "held-out trial's positions up to normalised time F observed, 0 < F < 1; scored on the "
+                        "rest) (default start)")
     s.add_argument("--split", nargs="+", action=_ListAction, valid=SPLITS, default=["paper", "loo", "louo"],
                    metavar="SPLIT", help="paper (the paper's single test trial), loo (leave one trial out), louo "
                                          "(leave one user out; skipped for LASA, which has no users); default all")

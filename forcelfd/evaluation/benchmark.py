@@ -34,9 +34,10 @@ import pandas as pd
 
 from ..core.errors import ForceLfDError
 from ..data.types import Demonstration
+from ..method.learner import check_given
 from ..method.pipeline import PipelineConfig
 from ..method.presets import EXPERIMENTS, fit_to_data
-from .engine import GIVEN, SPLITS, cross_validate, failed_mask
+from .engine import SPLITS, cross_validate, failed_mask
 
 __all__ = [
     "DATASETS",
@@ -267,8 +268,7 @@ def run_benchmark(
         raise ForceLfDError(f"unknown method(s) {', '.join(map(repr, unknown)) or '(none given)'}; expected some "
                             f"of {', '.join(learners.names())}")
     for g in given:
-        if g not in GIVEN:
-            raise ForceLfDError(f"unknown given {g!r}; expected one of {', '.join(GIVEN)}")
+        check_given(g)
     if playback is not None and playback not in PLAYBACK_ROBOTS:
         raise ForceLfDError(f"unknown playback robot {playback!r}; expected one of {', '.join(PLAYBACK_ROBOTS)}")
     for s in splits:

@@ -44,9 +44,17 @@ method comparison and the benchmark — runs on :func:`cross_validate`.
     (the HMM, ``uses_keypoint_times``) uses them.  Under ``none`` and ``start`` such a learner generates its
     own observation sequence (the paper's §3.5 uniform "digital" sequence, ``generate_at``) and is
     interpolated at the uniform times.
+``prefix:F``
+    The held-out trial's *positions* up to the first sample at or beyond normalised time F (``0 < F < 1``),
+    observed; the learner completes the rest (:meth:`forcelfd.method.learner.TrajectoryLearner.complete`) at
+    :data:`DEFAULT_N_POINTS` uniform normalised times from that sample to 1, and is **scored on the rest**:
+    the held-out trial from that sample on, and each training trial from its own first sample at or beyond F
+    (for the route error), each on its own normalised time.  Like every condition here it uses normalised time,
+    so it presumes the trial's duration known (F of it).
 
 The learner only ever receives a :class:`Query` built by :func:`query_for` — normalised times and, under
-``start`` and ``start-full``, one state — never the held-out demonstration itself.
+``start`` and ``start-full``, one state, under ``prefix:F`` the observed positions — never the held-out
+demonstration itself.
 
 Under ``none`` the time-paired squared error is minimised, whatever the data, by the expected trajectory at
 each normalised time; the sample mean of N training demonstrations is within a factor sqrt(1 + 1/N) of that
@@ -66,7 +74,7 @@ import pandas as pd
 from ..core.errors import ForceLfDError
 from ..data.types import Demonstration
 from ..method.cache import KeypointCache
-from ..method.learner import DEFAULT_N_POINTS, GIVEN, Query, TrajectoryLearner, query_for
+from ..method.learner import DEFAULT_N_POINTS, GIVEN, Query, TrajectoryLearner, check_given, prefix_end, query_for
 from ..method.preprocessing import PreprocessConfig, ensure_preprocessed
 from ..metrics.scores import force_rmse, position_rmse
 
@@ -222,6 +230,22 @@ def _takes_train(metrics: Callable) -> bool:
         return False
 
 
+def rest_of(demo: Demonstration, k: int) -> Demonstration:
+    """The demonstration from sample ``k`` on (its normalised time starts again at 0): what ``prefix:F`` scores."""
+    return demo.replace(t=demo.t[k:].copy(), values=demo.values[k:].copy())
+
+
+def renormalised(generated: pd.DataFrame, duration: float) -> pd.DataFrame:
+    """A completion from ``tau = F`` to 1 on its own normalised time (0 at F), ``t = tau' x duration``."""
+    out = generated.copy()
+    tau = out["tau"].to_numpy(dtype=float)
+    span = tau[-1] - tau[0]
+    out["tau"] = (tau - tau[0]) / span if span > 0 else np.zeros_like(tau)
+    if "t" in out.columns:
+        out["t"] = out["tau"] * duration
+    return out
+
+
 def failed_mask(df: pd.DataFrame) -> pd.Series:
     """True for the rows of a folds table whose learner failed on that fold (non-empty ``error``; none without the
     column)."""
@@ -283,11 +307,16 @@ def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, Tra
 
     train = [demos[j] for j in fold.train]
     test = demos[fold.test]
+    kind, fraction = check_given(given)
     kp_tau = keypoint_times(train, test, config, cache=cache) if given == "keypoint-times" else None
     # under "start" and "start-causal" every feature but the measured position is the training trials' mean start
     fill = ({c: float(v) for c, v in zip(test.columns, np.mean([d.values[0] for d in train], axis=0), strict=True)}
             if given in ("start", "start-causal") else None)
     query = query_for(test, given, keypoint_tau=kp_tau, n_points=n_points, fill=fill)
+    scored_test, scored_train = test, train
+    if kind == "prefix":  # scored on the rest: the held-out trial, and each training trial, from F on
+        scored_test = rest_of(test, prefix_end(test, fraction))
+        scored_train = [rest_of(d, prefix_end(d, fraction)) for d in train]
     rows, generated = [], {}
     for label, template in learners.items():
         row: dict[str, object] = {"method": label, "given": given, "fold": fold.index, "test_index": fold.test,
@@ -298,12 +327,17 @@ def _run_fold(fold: Fold, demos: list[Demonstration], learners: Mapping[str, Tra
         if est is not None:
             # a learner of key-point times (an HMM) not given them generates its own observation sequence (§3.5)
             own = given != "keypoint-times" and est.uses_keypoint_times
-            gen = _step(row, "generate", where, errors, est.generate_at if own else est.generate, query.tau,
-                        start=query.start)
+            if kind == "prefix":
+                gen = _step(row, "generate", where, errors, est.complete, query.tau, query.observed)
+            else:
+                gen = _step(row, "generate", where, errors, est.generate_at if own else est.generate, query.tau,
+                            start=query.start)
             if gen is not None:
                 if keep:
                     generated[(label, fold.index)] = gen
-                row.update(metrics(gen, test, train=train) if with_train else metrics(gen, test))
+                scored = renormalised(gen, scored_test.duration) if kind == "prefix" else gen
+                row.update(metrics(scored, scored_test, train=scored_train) if with_train
+                           else metrics(scored, scored_test))
                 info = getattr(est, "fold_info", None)
                 if callable(info):
                     row.update(info(gen))
@@ -371,8 +405,7 @@ def cross_validate(
     """
     from ..method.pipeline import PipelineConfig
 
-    if given not in GIVEN:
-        raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}")
+    check_given(given)
     if errors not in ("record", "raise"):
         raise ForceLfDError(f"errors must be 'record' or 'raise', got {errors!r}")
     if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0:

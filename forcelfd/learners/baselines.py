@@ -33,7 +33,16 @@ import pandas as pd
 
 from ..core.errors import ForceLfDError
 from ..data.types import Demonstration
-from ..method.learner import TrajectoryLearner, blend_start, check_magnitudes, check_start, check_tau, select_columns
+from ..method.learner import (
+    TrajectoryLearner,
+    blend_start,
+    check_magnitudes,
+    check_observed,
+    check_start,
+    check_tau,
+    prefix_blend,
+    select_columns,
+)
 from ..method.preprocessing import PreprocessConfig, ensure_preprocessed
 
 __all__ = ["ALL_MAGNITUDES", "BASELINES", "GMRTrajectory", "MeanTrajectory", "ProMPTrajectory", "TimeLearner",
@@ -194,6 +203,30 @@ class TimeLearner(TrajectoryLearner):
         s = check_start(start, self.columns_)
         Z = self._predict(tau) if s is None else self._predict_given_start(tau, (s - self.mean_) / self.scale_)
         return self._frame(tau, Z * self.scale_ + self.mean_, self.train_duration_)
+
+    def complete(self, tau: np.ndarray, observed: pd.DataFrame) -> pd.DataFrame:
+        """Complete an observed prefix (:meth:`forcelfd.method.learner.TrajectoryLearner.complete`).
+
+        Learners with a model of how the prefix relates to the rest override :meth:`_complete` (standardised
+        units); the default is the learner's trajectory at ``tau`` shifted to meet the prefix's end
+        (:func:`forcelfd.method.learner.prefix_blend`).
+        """
+        self._check_fitted()
+        tau = check_tau(tau, "complete")
+        obs = check_observed(observed, self.columns_)
+        cols = [c for c in obs.columns if c != "tau"]
+        idx = [list(self.columns_).index(c) for c in cols]
+        z_obs = (obs[cols].to_numpy(float) - self.mean_[idx]) / self.scale_[idx]
+        Z = self._complete(tau, obs["tau"].to_numpy(float), z_obs, np.array(idx))
+        gen = self._frame(tau, (self._predict(tau) if Z is None else Z) * self.scale_ + self.mean_,
+                          self.train_duration_)
+        return prefix_blend(gen, obs)
+
+    def _complete(self, tau: np.ndarray, obs_tau: np.ndarray, z_obs: np.ndarray, idx: np.ndarray
+                  ) -> np.ndarray | None:
+        """The standardised completion at ``tau`` given standardised observations ``z_obs`` (k, len(idx)) of the
+        features ``idx`` at ``obs_tau``; None: the unconditioned prediction (the default)."""
+        return None
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(magnitudes={list(check_magnitudes(self.magnitudes))})"
@@ -499,6 +532,27 @@ class ProMPTrajectory(TimeLearner):
     def _predict_given_start(self, tau: np.ndarray, z0: np.ndarray) -> np.ndarray:
         """ProMP conditioning on the start (:meth:`conditioned_weights`)."""
         return self.basis(tau) @ self.conditioned_weights(z0)
+
+    #: At most this many prefix samples condition the weights (evenly spaced, the last one always included).
+    MAX_CONDITIONING_POINTS: int = 20
+
+    def _complete(self, tau, obs_tau, z_obs, idx):
+        """ProMP conditioning on the observed prefix: the weights' Gaussian conditioned on the observed features
+        at up to :attr:`MAX_CONDITIONING_POINTS` prefix times at once (as :meth:`conditioned_weights` on the
+        start), then the mean trajectory of the conditioned weights."""
+        B, D = self.mean_weights_.shape
+        k = len(obs_tau)
+        pick = np.unique(np.linspace(0, k - 1, min(k, self.MAX_CONDITIONING_POINTS)).round().astype(int))
+        phi = self.basis(obs_tau[pick])  # (m, B)
+        sel = np.eye(D)[idx]  # (P, D): the observed features
+        Psi = np.einsum("mb,pd->mpbd", phi, sel).reshape(len(pick) * len(idx), B * D)
+        y = z_obs[pick].reshape(-1)
+        S = self.cov_weights_
+        mu = self.mean_weights_.reshape(-1)
+        noise = np.tile(self.noise_var_[idx] + 1e-6, len(pick))
+        G = Psi @ S @ Psi.T + np.diag(noise)
+        w = mu + S @ Psi.T @ np.linalg.solve(G, y - Psi @ mu)
+        return self.basis(tau) @ w.reshape(B, D)
 
     def generate_std(self, tau: np.ndarray | None = None, *, n_points: int | None = None,
                      noise: bool = False) -> pd.DataFrame:

@@ -14,6 +14,8 @@ magnitude in physical units, ``t = tau * train_duration_``).  Distances are in s
 divided by its standard deviation over the training samples); the start is compared on ``start_features``
 (default ``"position"``: what a robot measures reliably at the start; ``"all"`` uses every learned feature).
 Given a start, the chosen trajectory is shifted to begin there (:func:`forcelfd.method.learner.blend_start`).
+Given an observed prefix (``given="prefix:F"``), they choose by the whole prefix instead: the candidate nearest
+to the observed positions over the prefix's times.
 """
 
 from __future__ import annotations
@@ -75,6 +77,19 @@ class _Committing(TimeLearner):
         path = self._chosen(z0)
         return blend_start(tau, interp_columns(tau, self.grid_, path), path[0], z0)
 
+    def _candidates(self) -> np.ndarray:  # pragma: no cover - abstract
+        """The trajectories to choose from, standardised on ``grid_``, shape (n, n_grid, n_features)."""
+        raise NotImplementedError
+
+    def _complete(self, tau, obs_tau, z_obs, idx):
+        """Commit by the whole prefix: the candidate (a training demonstration, or a cluster mean) whose
+        observed features over the prefix's times are nearest to the observations (mean squared standardised
+        distance), returned at ``tau`` (then shifted to meet the prefix's end)."""
+        cand = self._candidates()
+        at = np.stack([interp_columns(obs_tau, self.grid_, c[:, idx]) for c in cand])  # (n, k, P)
+        best = int(np.argmin(((at - z_obs[None]) ** 2).mean(axis=(1, 2))))
+        return interp_columns(tau, self.grid_, cand[best])
+
 
 class NearestTrajectory(_Committing):
     """The training demonstration nearest to the measured start (standardised, on ``start_features``).
@@ -107,6 +122,9 @@ class NearestTrajectory(_Committing):
         sq = (flat ** 2).sum(axis=1)
         d2 = np.maximum(sq[:, None] + sq[None, :] - 2.0 * flat @ flat.T, 0.0)
         self.medoid_ = int(np.argmin(d2.sum(axis=1)))
+
+    def _candidates(self) -> np.ndarray:
+        return self.paths_
 
     def _chosen(self, z0: np.ndarray | None) -> np.ndarray:
         if z0 is None:
@@ -171,6 +189,9 @@ class KMeansTrajectory(_Committing):
         self.labels_ = km.labels_.astype(int)
         self.sizes_ = np.bincount(self.labels_, minlength=k)
         self.centers_ = np.stack([paths[self.labels_ == j].mean(axis=0) for j in range(k)])
+
+    def _candidates(self) -> np.ndarray:
+        return self.centers_
 
     def _chosen(self, z0: np.ndarray | None) -> np.ndarray:
         if z0 is None:

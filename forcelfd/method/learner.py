@@ -39,8 +39,8 @@ import pandas as pd
 from ..core.errors import ForceLfDError
 from ..data.types import MAGNITUDES, MAX_ABS_VALUE, Demonstration
 
-__all__ = ["DEFAULT_N_POINTS", "GIVEN", "Query", "START_MEASURED", "TrajectoryLearner", "blend_start", "check_start",
-           "check_tau",
+__all__ = ["DEFAULT_N_POINTS", "GIVEN", "PREFIX_MEASURED", "Query", "START_MEASURED", "TrajectoryLearner",
+           "blend_start", "check_given", "check_observed", "check_start", "check_tau", "prefix_blend", "prefix_end",
            "query_for", "select_columns"]
 
 #: What a learner may be given of the held-out trial (see :func:`query_for`).
@@ -51,6 +51,9 @@ GIVEN: tuple[str, ...] = ("none", "start", "start-causal", "start-full", "keypoi
 #: the future at 10 Hz) or, at a causally confirmed instant, a state the learners' start conditioning was never
 #: fitted on (the tool already sliding at tens of mm/s where the training starts are near rest).
 START_MEASURED: tuple[str, ...] = MAGNITUDES["position"]
+#: The columns ``given="prefix:F"`` observes of the held-out trial's first fraction F: its positions (measured;
+#: the offline force and torque near the prefix's end would read the centred filter's future).
+PREFIX_MEASURED: tuple[str, ...] = MAGNITUDES["position"]
 #: Uniform normalised times generated and scored under ``given="none"`` and ``"start"``.
 DEFAULT_N_POINTS = 100
 
@@ -68,6 +71,64 @@ def check_tau(tau: object, where: str = "generate") -> np.ndarray:
     if arr.min() < -_TAU_SLACK or arr.max() > 1 + _TAU_SLACK:
         raise ForceLfDError(f"{where}: tau must lie in [0, 1] (normalised time), got {arr.min():g}..{arr.max():g}")
     return np.clip(arr, 0.0, 1.0)
+
+
+def check_given(given: object) -> tuple[str, float | None]:
+    """Validate what a learner is given: one of :data:`GIVEN`, or ``"prefix:F"`` with ``0 < F < 1`` (the first
+    fraction F of the held-out trial's normalised time observed).  Returns ``(name, F)``, ``F`` None but for
+    ``"prefix"``."""
+    if isinstance(given, str) and given in GIVEN:
+        return given, None
+    if isinstance(given, str) and given.startswith("prefix:"):
+        text = given.split(":", 1)[1]
+        try:
+            fraction = float(text)
+        except ValueError:
+            fraction = float("nan")
+        if np.isfinite(fraction) and 0.0 < fraction < 1.0 and len(text) <= 12:
+            return "prefix", fraction
+        raise ForceLfDError(f"given {given!r}: the prefix fraction must be a number strictly between 0 and 1, "
+                            "e.g. prefix:0.3")
+    raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}, or prefix:F with 0 < F < 1")
+
+
+def check_observed(observed: object, columns: Sequence[str], where: str = "complete") -> pd.DataFrame:
+    """Validate an observed prefix: a DataFrame with ``tau`` (strictly increasing, in [0, 1)) and at least one
+    position column among ``columns``, finite, at least one row; returns ``tau`` and those columns."""
+    if not isinstance(observed, pd.DataFrame):
+        raise ForceLfDError(f"{where}: observed must be a pandas DataFrame with tau and position columns, got "
+                            f"{type(observed).__name__}")
+    cols = [c for c in columns if c in PREFIX_MEASURED and c in observed.columns]
+    if "tau" not in observed.columns or not cols or len(observed) < 1:
+        raise ForceLfDError(f"{where}: observed needs a tau column, at least one row and at least one of the "
+                            f"learned position columns ({', '.join(c for c in columns if c in PREFIX_MEASURED)})")
+    try:
+        arr = observed[["tau", *cols]].to_numpy(dtype=float)
+    except (TypeError, ValueError):
+        raise ForceLfDError(f"{where}: observed tau and positions must be numbers") from None
+    if not np.all(np.isfinite(arr)) or np.any(np.abs(arr) > MAX_ABS_VALUE):
+        raise ForceLfDError(f"{where}: observed tau and positions must be finite (and within +-{MAX_ABS_VALUE:g})")
+    tau = arr[:, 0]
+    if tau.min() < 0 or tau.max() >= 1 or np.any(np.diff(tau) <= 0):
+        raise ForceLfDError(f"{where}: observed tau must increase strictly within [0, 1)")
+    return pd.DataFrame(arr, columns=["tau", *cols])
+
+
+def prefix_blend(generated: pd.DataFrame, observed: pd.DataFrame) -> pd.DataFrame:
+    """Shift a completion's positions to meet the prefix's last observed position, the shift fading linearly
+    from 1 at the prefix's end ``F`` to 0 at ``tau = 1``: ``X'(tau) = X(tau) + w(tau) (x_obs(F) - X(F))``,
+    ``w = clip((1 - tau) / (1 - F), 0, 1)``, ``X(F)`` interpolated in the completion (a copy is returned)."""
+    out = generated.copy()
+    f = float(observed["tau"].iloc[-1])
+    tau = out["tau"].to_numpy(dtype=float)
+    w = np.clip((1.0 - tau) / max(1.0 - f, 1e-12), 0.0, 1.0)
+    for c in observed.columns:
+        if c == "tau" or c not in out.columns:
+            continue
+        x = out[c].to_numpy(dtype=float)
+        shift = float(observed[c].iloc[-1]) - float(np.interp(f, tau, x))
+        out[c] = x + w * shift
+    return out
 
 
 def check_magnitudes(magnitudes: object) -> tuple[str, ...]:
@@ -172,11 +233,16 @@ class Query:
         The normalised times to generate at (and to score at).
     start : dict of str to float, or None
         Under ``start``: the held-out trial's first sample, every column it has (physical units).
+    observed : DataFrame or None
+        Under ``prefix:F``: the held-out trial's samples up to the first one at or beyond normalised time F,
+        ``tau`` and its positions (:data:`PREFIX_MEASURED`); ``tau`` (above) then runs from that sample's
+        normalised time to 1.
     """
 
     given: str
     tau: np.ndarray
     start: dict[str, float] | None
+    observed: pd.DataFrame | None = None
 
 
 def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | None = None,
@@ -203,8 +269,17 @@ def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | Non
         Under ``start``, when ``test`` carries no causal start (it was not preprocessed by
         :func:`forcelfd.method.preprocessing.preprocess`) or a column can be neither measured nor filled.
     """
-    if given not in GIVEN:
-        raise ForceLfDError(f"unknown given {given!r}; expected one of {', '.join(GIVEN)}")
+    kind, fraction = check_given(given)
+    if kind == "prefix":
+        if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
+            raise ForceLfDError(f"n_points must be an integer >= 2, got {n_points!r}")
+        k = prefix_end(test, fraction)
+        cols = [c for c in test.columns if c in PREFIX_MEASURED]
+        observed = pd.DataFrame(test.values[:k + 1, [test.columns.index(c) for c in cols]], columns=cols)
+        observed.insert(0, "tau", test.tau[:k + 1])
+        tau = np.linspace(float(test.tau[k]), 1.0, int(n_points))
+        tau.setflags(write=False)
+        return Query(given, tau, None, observed)
     if given == "keypoint-times":
         if keypoint_tau is None:
             raise ForceLfDError("given='keypoint-times' needs the held-out trial's key-point times")
@@ -238,6 +313,15 @@ def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | Non
     return Query(given, tau, start)
 
 
+def prefix_end(demo: Demonstration, fraction: float) -> int:
+    """Index of the last sample a ``prefix:F`` observes: the first at or beyond normalised time F (at least 1,
+    at most the second-to-last, so that both the prefix and the rest have two samples or more)."""
+    if demo.n_samples < 4:
+        raise ForceLfDError(f"{demo.label}: given='prefix:F' needs at least 4 samples, got {demo.n_samples}")
+    k = int(np.searchsorted(demo.tau, fraction, side="left"))
+    return int(min(max(k, 1), demo.n_samples - 2))
+
+
 class TrajectoryLearner:
     """Base class of every learner (see the module docstring for the interface).
 
@@ -257,6 +341,29 @@ class TrajectoryLearner:
     def generate(self, tau: np.ndarray | None = None, *, n_points: int | None = None,
                  start: Mapping[str, float] | np.ndarray | None = None) -> pd.DataFrame:  # pragma: no cover
         raise NotImplementedError
+
+    def complete(self, tau: np.ndarray, observed: pd.DataFrame) -> pd.DataFrame:
+        """Complete an observed prefix: the trajectory at normalised times ``tau`` (from the prefix's end to 1).
+
+        The default here: the learner's own trajectory at ``tau`` (:meth:`generate`; a learner of key-point
+        times generates its digital sequence and interpolates, as under ``given="none"``), its positions shifted
+        to meet the prefix's last observed position, the shift fading to zero at ``tau = 1``
+        (:func:`prefix_blend`) — the prefix's end as a new start, aligned by time.  Learners that can infer
+        more from the prefix override it (ProMP conditions on the observed positions, the committing learners
+        choose by the whole prefix, forcelfd's HMM decodes from the state the prefix's end is in).
+
+        Parameters
+        ----------
+        tau : ndarray, shape (n,)
+            Normalised times to generate at, in [0, 1].
+        observed : DataFrame
+            ``tau`` and observed position columns of the prefix (:func:`check_observed`).
+        """
+        self._check_fitted()
+        tau = check_tau(tau, "complete")
+        obs = check_observed(observed, self.columns_)
+        gen = (self.generate_at(tau) if getattr(self, "uses_keypoint_times", False) else self.generate(tau))
+        return prefix_blend(gen, obs)
 
     # ------------------------------------------------- scikit-learn's parameter protocol
     @classmethod

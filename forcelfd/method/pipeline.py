@@ -381,6 +381,89 @@ class ForceLfD(TrajectoryLearner):
         out.attrs["log_prob"] = gen.attrs.get("log_prob", float("nan"))
         return out
 
+    def complete(self, tau: np.ndarray, observed: pd.DataFrame) -> pd.DataFrame:
+        """Complete an observed prefix: decode the rest from the state the prefix's end is in.
+
+        The uniform digital sequence of the mean simplified training length (§3.5, as :meth:`generate_at`) is
+        cut at the prefix's end ``F``; the path over its remaining symbols starts in the state the prefix's end
+        is in: of the states that emitted that time group's symbol in training, the one whose decoded value is
+        nearest to the prefix's last observed position (weighted normalised space, the observed position
+        columns only; the most likely state under an observation noise below the codebook's resolution).
+        Viterbi decodes from there along the transitions observed in training (pseudo-transitions would let the
+        path jump to the other route at the next step; if no such path exists, the model's own transitions) —
+        one path, so one route — and every column is interpolated at ``tau``
+        (PCHIP), positions shifted to meet the prefix's end, the shift fading to zero at ``tau = 1``
+        (:func:`forcelfd.method.learner.prefix_blend`).
+
+        Parameters
+        ----------
+        tau : ndarray, shape (n,)
+            Normalised times to generate at (from the prefix's end to 1).
+        observed : DataFrame
+            ``tau`` and observed position columns (:func:`forcelfd.method.learner.check_observed`).
+        """
+        from scipy.interpolate import PchipInterpolator
+
+        from .learner import check_observed, check_tau, prefix_blend
+
+        self._check_fitted()
+        tau = check_tau(tau, "complete")
+        obs = check_observed(observed, self.columns_)
+        f = float(obs["tau"].iloc[-1])
+        n = int(np.floor(np.mean(self.keypoint_counts_) + 0.5))
+        digital, _ = digital_sequence(max(n, 2), self.n_time_groups_)
+        rest = np.concatenate(([f], digital[digital > f]))
+        symbols = self.observation_sequence(rest)
+        cols = [c for c in obs.columns if c != "tau"]
+        idx = [list(self.columns_).index(c) for c in cols]
+        x_f = np.zeros(len(self.columns_))  # the scaler is affine per column: only the observed ones are used
+        x_f[idx] = obs[cols].to_numpy(float)[-1]
+        z_f = self.scaler_.transform(x_f[None, :])[0]
+        # the states that emitted the first remaining time symbol in training (with pseudo-emissions every state
+        # can emit it, at the background rate: those are not evidence of being there)
+        emis = self.emissionprob_
+        counts = getattr(emis, "counts", emis)
+        col = counts[:, [int(symbols[0])]]
+        col = np.asarray(col.toarray() if hasattr(col, "toarray") else col, dtype=float).ravel()
+        support = np.flatnonzero(col > 0)
+        if support.size == 0:
+            raise ForceLfDError(f"complete: no training key point fell in the time group of the prefix's end "
+                                f"(tau {f:.3f})")
+        zpos = self.scaler_.transform(self.decode_states(support))[:, idx]
+        nearest = support[int(np.argmin(np.linalg.norm(zpos - z_f[idx], axis=1)))]
+        p0 = np.zeros(self.n_states_)
+        p0[nearest] = 1.0
+        try:
+            _, states = hmm.viterbi(symbols, p0, self._observed_transitions(), self.emissionprob_)
+        except ForceLfDError:
+            try:  # no path along the demonstrated transitions: the model's own (pseudo-)transitions
+                _, states = hmm.viterbi(symbols, p0, self.transmat_, self.emissionprob_)
+            except ForceLfDError as exc:
+                raise ForceLfDError(f"complete: {exc}") from None
+        X = self.decode_states(states)
+        g = pd.DataFrame(X, columns=list(self.columns_)).assign(tau=rest).groupby("tau", sort=True).mean()
+        x, Y = g.index.to_numpy(float), g.to_numpy(float)
+        Xq = (PchipInterpolator(x, Y, axis=0, extrapolate=False)(np.clip(tau, x[0], x[-1])) if x.size > 1
+              else np.repeat(Y, tau.size, axis=0))
+        return prefix_blend(self._frame(tau, Xq, self.train_duration_), obs)
+
+    def _observed_transitions(self):
+        """The transitions observed in training, row-normalised, without pseudo-transitions (a row never left
+        in training stays where it is): with them a path can jump between routes at any step, without them it
+        follows demonstrated transitions."""
+        import scipy.sparse as sp
+
+        counts = getattr(self.transmat_, "counts", None)
+        if counts is None:
+            return self.transmat_
+        c = sp.csr_array(counts, dtype=float)
+        totals = np.asarray(c.sum(axis=1)).ravel()
+        empty = totals <= 0
+        c = c + sp.csr_array((np.ones(int(empty.sum())), (np.flatnonzero(empty), np.flatnonzero(empty))),
+                             shape=c.shape)
+        totals = np.where(empty, 1.0, totals)
+        return sp.csr_array(sp.diags_array(1.0 / totals) @ c)
+
     def start_distribution(self, start: np.ndarray) -> np.ndarray:
         """Start probabilities given a measured start state, shape (n_states,).
 

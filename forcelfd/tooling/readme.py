@@ -151,8 +151,8 @@ def closing_the_loop_section(record: Mapping) -> str:
              f"at least {c['contact_kept_pct_min']:.1f} % of its contact samples; normal-force RMSE "
              f"{c['normal_force_rmse_n_mean']:.2f} N on average, {c['normal_force_rmse_n_max']:.2f} N at worst "
              f"(within 0.5 N on {c['within_0_5_n']} of {c['n_trials']}; feed-forward only, without the integral "
-             f"force loop: {c['feed_forward_only_rmse_n_mean']:.2f} / {c['feed_forward_only_rmse_n_max']:.2f} N); "
-             f"{c['cpu_seconds_per_simulated_second']:.3f} s of CPU per simulated second.", ""]
+             f"force loop: {c['feed_forward_only_rmse_n_mean']:.2f} / {c['feed_forward_only_rmse_n_max']:.2f} N).",
+             ""]
     s = pd.DataFrame(record["summary"])
     datasets = [d for d in record["datasets"] if d in set(s["dataset"])]
     methods = list(dict.fromkeys(s["method"]))
