@@ -137,3 +137,23 @@ def test_bad_data_and_config(tmp_path):
     garbage.write_bytes(b"not a model")
     assert_usage_error(run("generate", str(garbage), "--out", str(tmp_path / "t.csv")), "garbage.npz")
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_large_numeric_csv_is_written_fast_and_exactly_as_pandas_would(tmp_path):
+    """Robustness item 17: a dense reference (all floats) is formatted by NumPy in blocks, the same bytes as
+    pandas' to_csv with the same float format; a table with NaN or text still goes through pandas."""
+    import numpy as np
+    import pandas as pd
+
+    from forcelfd.cli.commands import _CSV_BLOCK_ROWS, _write_csv
+
+    n = _CSV_BLOCK_ROWS + 12_345  # more than one block
+    rng = np.random.default_rng(0)
+    df = pd.DataFrame({"t": np.arange(n) / 1000.0, "x": rng.normal(0, 1e3, n),
+                       "fz": np.resize([0.0, -0.0, 1e-300, 1e300, 123456789.0, -1.5e-7], n)})
+    _write_csv(df, tmp_path / "fast.csv")
+    df.to_csv(tmp_path / "pandas.csv", index=False, float_format="%.6g")
+    assert (tmp_path / "fast.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+    df.loc[3, "x"] = np.nan
+    _write_csv(df, tmp_path / "nan.csv")
+    assert (tmp_path / "nan.csv").read_text().splitlines()[4].split(",")[1] == ""  # pandas' empty cell

@@ -106,3 +106,61 @@ def test_values_beyond_the_shared_bound_are_refused_at_read_time(tmp_path):
     start["x"] = 10 * MAX_ABS_VALUE
     with pytest.raises(ForceLfDError, match="start x = 1e\\+13 is beyond"):
         model.generate(n_points=5, start=start)
+
+
+@pytest.mark.parametrize("address, fragment", [
+    ("not an address", "not a scheduler address"),
+    ("file:///etc/passwd", "not a scheduler address"),
+    ("gopher://127.0.0.1:70", "unknown scheme 'gopher'"),
+    ("tcp://127.0.0.1:99999", "port 99999 is not in 1-65535"),
+])
+def test_sweep_scheduler_address_is_checked_before_work(address, fragment, tmp_path, capsys):
+    """Item 12: a malformed --scheduler is one line, exit 2, before the grid runs (was a ValueError traceback)."""
+    grid = tmp_path / "g.json"
+    grid.write_text(json.dumps({"tolerance": [0.01]}))
+    _refused(capsys, ["sweep", str(RAW.parent.parent / "notebooks" / "05_motion_only.ipynb"), "--grid", str(grid), "--out",
+                      str(tmp_path / "s"), "--scheduler", address], fragment)
+    assert not (tmp_path / "s").exists()
+
+
+def test_sweep_scheduler_that_is_not_dask_is_one_line(tmp_path, capsys):
+    """Item 12: an endpoint that answers but is not a Dask scheduler (it made distributed try to allocate 3 EiB)
+    is refused in one line.  The server listens on 127.0.0.1 only."""
+    import socket
+    import threading
+    import time
+
+    pytest.importorskip("distributed")
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    port = srv.getsockname()[1]
+
+    def serve():
+        while True:
+            try:
+                conn, _ = srv.accept()
+            except OSError:
+                return
+            try:
+                conn.sendall(b"\xff" * 64 + b"HTTP/1.1 200 OK\r\n\r\n")
+                time.sleep(0.3)
+            except OSError:
+                pass
+            conn.close()
+
+    threading.Thread(target=serve, daemon=True).start()
+    grid = tmp_path / "g.json"
+    grid.write_text(json.dumps({"tolerance": [0.01]}))
+    try:
+        _refused(capsys, ["sweep", str(RAW.parent.parent / "notebooks" / "05_motion_only.ipynb"), "--grid", str(grid), "--out",
+                          str(tmp_path / "s"), "--scheduler", f"tcp://127.0.0.1:{port}"],
+                 "cannot connect to the Dask scheduler")
+    finally:
+        srv.close()
+
+
+def test_benchmark_with_nothing_to_run_says_why(tmp_path, capsys):
+    """Item 10: LASA under leave-one-user-out only (LASA has no users) was 'No objects to concatenate'."""
+    _refused(capsys, ["benchmark", "--datasets", "lasa", "--lasa-shapes", "Angle", "--split", "louo",
+                      "--methods", "mean", "--out", str(tmp_path / "b")], "LASA does not have")

@@ -16,7 +16,9 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         'errors': ['ForceLfDError', 'strict_keywords'],
         'jsonio': ['MAX_DEPTH', 'MAX_INT_DIGITS', 'jsonable', 'loads', 'nesting_depth'],
         'outputs': ['FORMULA_PREFIXES', 'check_inputs', 'check_output', 'spreadsheet_safe'],
-        'parallel': ['DASK_CONNECT_TIMEOUT', 'dask_client', 'parallel_map'],
+        'parallel': [
+            'DASK_CONNECT_TIMEOUT', 'SCHEDULER_SCHEMES', 'check_scheduler_address', 'dask_client', 'parallel_map',
+        ],
         'paths': [
             'QUICK_ENV', 'QUICK_OUT_ENV', 'figures_dir', 'processed_dir', 'quick_mode', 'raw_data_dir', 'repo_root',
             'repository_inputs',

@@ -11,10 +11,38 @@ from collections.abc import Iterator, Sequence
 
 from .errors import ForceLfDError
 
-__all__ = ["DASK_CONNECT_TIMEOUT", "dask_client", "parallel_map"]
+__all__ = ["DASK_CONNECT_TIMEOUT", "SCHEDULER_SCHEMES", "check_scheduler_address", "dask_client", "parallel_map"]
+
+#: The transports a Dask scheduler address may name (distributed's comm schemes over a network).
+SCHEDULER_SCHEMES: tuple[str, ...] = ("tcp", "tls", "ws", "wss", "ucx")
 
 #: How long to try to reach a Dask scheduler given by address before giving up.
 DASK_CONNECT_TIMEOUT = "10s"
+
+
+def check_scheduler_address(address: object) -> str:
+    """A Dask scheduler address checked before any work: ``[SCHEME://]HOST:PORT`` with SCHEME one of
+    :data:`SCHEDULER_SCHEMES` (default ``tcp``) and a port 1-65535; returns it as given.
+
+    Raises
+    ------
+    ForceLfDError
+        In one line, naming the address and what was expected (``not an address``, ``file:///etc/passwd``).
+    """
+    import re
+
+    text = str(address).strip()
+    expected = (f"expected [SCHEME://]HOST:PORT with SCHEME one of {', '.join(SCHEDULER_SCHEMES)}, e.g. "
+                "tcp://127.0.0.1:8786")
+    m = re.fullmatch(r"(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):(?P<port>[0-9]{1,5})",
+                     text)
+    if m is None:
+        raise ForceLfDError(f"--scheduler {text!r}: not a scheduler address; {expected}")
+    if m.group("scheme") and m.group("scheme") not in SCHEDULER_SCHEMES:
+        raise ForceLfDError(f"--scheduler {text!r}: unknown scheme {m.group('scheme')!r}; {expected}")
+    if not 1 <= int(m.group("port")) <= 65535:
+        raise ForceLfDError(f"--scheduler {text!r}: port {m.group('port')} is not in 1-65535")
+    return text
 
 
 @contextlib.contextmanager
@@ -30,10 +58,15 @@ def dask_client(scheduler: object = None, n_workers: int | None = None) -> Itera
         yield scheduler
         return
     if scheduler is not None:
+        address = check_scheduler_address(scheduler)
         try:
-            client = distributed.Client(str(scheduler), timeout=DASK_CONNECT_TIMEOUT)
-        except OSError as exc:
-            raise ForceLfDError(f"cannot connect to the Dask scheduler {scheduler}: {exc}") from None
+            client = distributed.Client(address, timeout=DASK_CONNECT_TIMEOUT)
+        except (OSError, ValueError, TypeError, MemoryError, OverflowError) as exc:
+            # an endpoint that answers but is not a Dask scheduler sends bytes the protocol reads as sizes:
+            # distributed then tries to allocate them (MemoryError) or fails to decode them
+            why = "the endpoint does not speak Dask's protocol" if isinstance(exc, MemoryError | OverflowError) \
+                else str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ForceLfDError(f"cannot connect to the Dask scheduler {address}: {why}") from None
         try:
             yield client
         finally:

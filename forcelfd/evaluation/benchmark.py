@@ -283,6 +283,9 @@ def run_benchmark(
                                 f"of {', '.join(DATASETS)} or the path of a dataset folder")
         data = {d: load_dataset(d, shapes=lasa_shapes) for d in datasets}
     tasks = _tasks(data, list(splits), list(given))
+    if not tasks:  # e.g. LASA under leave-one-user-out only: LASA has no users
+        raise ForceLfDError(f"nothing to run: split(s) {', '.join(splits)} on dataset(s) {', '.join(data)}; "
+                            "leave-one-user-out needs users, which LASA does not have (use --split loo or paper)")
     t0 = time.perf_counter()
     if n_jobs == 1:
         it = tasks

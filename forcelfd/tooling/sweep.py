@@ -329,6 +329,10 @@ def main_sweep(notebook: str | os.PathLike[str], grid_path: str | os.PathLike[st
     """
     import sys
 
+    if scheduler:
+        from ..core.parallel import check_scheduler_address
+
+        check_scheduler_address(scheduler)  # before the grid is read or anything runs
     df = notebook_sweep(notebook, read_grid(grid_path), out, jobs=jobs, scheduler=scheduler or None,
                         progress=sys.stderr.isatty())
     for row in df.itertuples(index=False):
