@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import HEADER, synthetic_csv, write_folder
+from conftest import HEADER, RAW, synthetic_csv, write_folder
 from forcelfd import Demonstration, ForceLfDError, load_demonstrations
 from forcelfd.data.folder import read_trial_csv, write_dataset
 from forcelfd.data.types import DatasetMetadata, RigidTransform
@@ -162,3 +162,37 @@ def test_rigid_transform_validation_and_inverse():
     tr = RigidTransform(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]), np.array([1.0, 2.0, 3.0]))
     p = np.random.default_rng(0).normal(size=(10, 3))
     assert np.allclose(tr.inverse().apply(tr.apply(p)), p)
+
+
+def test_the_fast_reader_reads_what_the_per_cell_reader_reads(tmp_path, monkeypatch):
+    """Robustness item 16: the usual file is read vectorised (a 1,000,000-row, 105 MB trial: 2.4 s and 0.49 GB
+    peak, was over 60 s and 1.45 GB); it must give exactly what the per-cell reader gives, and leave every
+    unusual file to it (its messages name the line and column)."""
+    import numpy as np
+
+    from forcelfd.data import folder
+
+    cases = {"plain.csv": "t,x,y,z,fx,fy,fz\n" + "".join(f"{i / 10},{i}.5,-{i}e-2,+.{i},1.,2,3\n"
+                                                            for i in range(50)),
+             "crlf_bom.csv": "\ufefft,x,y\r\n0,1,2\r\n0.1,1.5,2\r\n0.2,1,2\r\n\r\n\r\n",
+             "spaces.csv": " t , x , y \n0 , 1 ,2\n0.1,\t1,2\n0.2,1 , 2"}
+    for name, text in cases.items():
+        (tmp_path / name).write_text(text, encoding="utf-8", newline="")
+    files = [*sorted(RAW.glob("user0*_trial*.csv"))[:6], *(tmp_path / n for n in cases)]
+    fast = [folder.read_trial_csv(f) for f in files]
+    calls = []
+    real = folder._fast_trial
+    monkeypatch.setattr(folder, "_fast_trial", lambda *a: calls.append(real(*a) is not None))
+    slow = [folder.read_trial_csv(f) for f in files]
+    assert all(calls)  # every one of these took the fast path above
+    for a, b in zip(fast, slow, strict=True):
+        assert a.columns == b.columns and np.array_equal(a.t, b.t) and np.array_equal(a.values, b.values)
+    monkeypatch.undo()
+    # unusual files are left to the per-cell reader, whose messages are unchanged
+    for text, message in (("t,x,y\n0,1,2\n\n0.1,1,2\n0.05,1,2\n", "line 5, column t"),
+                          ("t,x,y\n0,1,2\n0.1,1,nan\n", "line 3, column y: value is nan"),
+                          ("t,x,y\n0,1,2\n0.1,1\n", "line 3: has 2 fields"),
+                          ("t,x,y\n0,1,2\n0.1,1,2..5\n", "line 3, column y")):
+        (tmp_path / "bad.csv").write_text(text)
+        with pytest.raises(ForceLfDError, match=message):
+            folder.read_trial_csv(tmp_path / "bad.csv")

@@ -13,6 +13,7 @@ from forcelfd.cli.commands import SEED_LIMIT, main, max_jobs
 from forcelfd.core import jsonio
 
 PREFIX = "forcelfd: error: "
+NOTEBOOK_05 = RAW.parent.parent / "notebooks" / "05_motion_only.ipynb"
 
 
 def _refused(capsys, argv, *fragments):
@@ -118,8 +119,8 @@ def test_sweep_scheduler_address_is_checked_before_work(address, fragment, tmp_p
     """Item 12: a malformed --scheduler is one line, exit 2, before the grid runs (was a ValueError traceback)."""
     grid = tmp_path / "g.json"
     grid.write_text(json.dumps({"tolerance": [0.01]}))
-    _refused(capsys, ["sweep", str(RAW.parent.parent / "notebooks" / "05_motion_only.ipynb"), "--grid", str(grid), "--out",
-                      str(tmp_path / "s"), "--scheduler", address], fragment)
+    _refused(capsys, ["sweep", str(NOTEBOOK_05), "--grid", str(grid), "--out", str(tmp_path / "s"),
+                      "--scheduler", address], fragment)
     assert not (tmp_path / "s").exists()
 
 
@@ -153,8 +154,8 @@ def test_sweep_scheduler_that_is_not_dask_is_one_line(tmp_path, capsys):
     grid = tmp_path / "g.json"
     grid.write_text(json.dumps({"tolerance": [0.01]}))
     try:
-        _refused(capsys, ["sweep", str(RAW.parent.parent / "notebooks" / "05_motion_only.ipynb"), "--grid", str(grid), "--out",
-                          str(tmp_path / "s"), "--scheduler", f"tcp://127.0.0.1:{port}"],
+        _refused(capsys, ["sweep", str(NOTEBOOK_05), "--grid", str(grid), "--out", str(tmp_path / "s"),
+                          "--scheduler", f"tcp://127.0.0.1:{port}"],
                  "cannot connect to the Dask scheduler")
     finally:
         srv.close()

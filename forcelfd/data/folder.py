@@ -74,6 +74,11 @@ __all__ = ["dataset_files", "load_demonstrations", "load_metadata", "read_trial_
 #: The documented cell syntax (module docstring); ``[0-9]``, not ``\d``, which matches any script's digits.
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _NAN_INF = frozenset({"nan", "inf", "infinity"})
+#: The fast reader's checks (:func:`_fast_trial`): a character no plain number or separator has, a blank line
+#: followed by more samples, a digit.
+_NOT_NUMERIC = re.compile(r"[^0-9eE+\-., \t\r\n]")
+_BLANK_BEFORE_DATA = re.compile(r"(?:\r\n|\n|\r(?!\n))[ \t]*(?:\r\n|\n|\r(?!\n))[ \t\r\n]*[0-9+\-.]")
+_DIGIT = re.compile(r"[0-9]")
 #: Bytes read at a time when a trial file is checked and decoded.
 _CHUNK_BYTES = 1 << 20
 def _check_path_argument(value: object, what: str) -> Path:
@@ -233,6 +238,9 @@ def read_trial_csv(path: str | os.PathLike[str], min_samples: int = 3) -> Demons
     text = _read_text(path)
     if not text.strip():  # also only a byte-order mark, as some spreadsheet programs write for an empty sheet
         raise ForceLfDError(f"{path}: the file is empty (expected a header row and samples)")
+    fast = _fast_trial(path, text, min_samples)
+    if fast is not None:
+        return fast
     lines = text.splitlines()
     _check_quotes(path, lines[:1], first_line=1)
     header = next(csv.reader([lines[0]]), [])
@@ -303,8 +311,55 @@ def read_trial_csv(path: str | os.PathLike[str], min_samples: int = 3) -> Demons
                 raise ForceLfDError(f"{path}: line {line_no}, column {header[j]}: {brief(s, 60)} is beyond the "
                                     "range of a double (about 1.8e308)")
             data[i, j] = val
-    line_numbers = np.flatnonzero(keep) + 2
-    data = data[keep]
+    return _finish_trial(path, header, data[keep], np.flatnonzero(keep) + 2, min_samples)
+
+
+def _fast_trial(path: Path, text: str, min_samples: int) -> Demonstration | None:
+    """The usual file, vectorised: an ASCII header of known, distinct column names with t, x, y and whole magnitudes,
+    then only lines of as many plain numbers (blank lines only at the end).  The text is checked for the
+    characters of plain numbers in one pass (no Python object per line or cell) and the numbers read by NumPy's C
+    reader from the file (a cell it cannot read, or a row of the wrong length, falls back); the samples then get
+    the same checks as in :func:`read_trial_csv` (bound, count, increasing time).  None for anything else — the
+    per-cell reader then finds what is wrong and says where.
+    """
+    if not text.isascii():
+        return None
+    nl = text.find("\n")
+    if nl <= 0:
+        return None
+    head = text[:nl].rstrip("\r")
+    if "\r" in head or '"' in head:
+        return None
+    header = [h.strip() for h in head.split(",")]
+    if len(set(header)) != len(header) or any(h not in KNOWN_COLUMNS for h in header):
+        return None
+    if not {"t", "x", "y"} <= set(header):
+        return None
+    pos_axes = [c for c in MAGNITUDES["position"] if c in header]
+    for mag, cols in list(MAGNITUDES.items())[1:]:
+        present = [c for c in cols if c in header]
+        expected = list(cols[: len(pos_axes)]) if mag == "velocity" else list(cols)
+        if present and present != expected:
+            return None
+    # only the characters of plain numbers, and no blank line before a sample (line numbers stay the file's);
+    # a cell that is not a number or a row with the wrong number of fields makes NumPy's reader fail below
+    if _NOT_NUMERIC.search(text, nl + 1) or _BLANK_BEFORE_DATA.search(text, nl) or not _DIGIT.search(text, nl):
+        return None
+    try:  # NumPy's C reader, from the file: memory for the values only, not a string per cell
+        data = np.loadtxt(path, delimiter=",", dtype=float, ndmin=2, skiprows=1, comments=None,
+                          encoding="utf-8-sig")
+    except (ValueError, OSError):
+        return None
+    if data.shape[1] != len(header) or not np.all(np.isfinite(data)):
+        return None
+    if path.stat().st_size != len(text) + (3 if path.read_bytes()[:3] == codecs.BOM_UTF8 else 0):
+        return None  # changed since it was read
+    return _finish_trial(path, header, data, np.arange(len(data)) + 2, min_samples)
+
+
+def _finish_trial(path: Path, header: list[str], data: np.ndarray, line_numbers: np.ndarray,
+                  min_samples: int) -> Demonstration:
+    """The checks on the parsed samples (bound, count, increasing time) and the Demonstration."""
     huge = np.argwhere(np.abs(data) > MAX_ABS_VALUE)
     if huge.size:
         i, j = huge[0]
