@@ -152,3 +152,80 @@ def test_executed_metrics_of_the_held_out_demonstration_itself_and_of_a_hedge():
     assert m["exec_divider_contact_pct"] > 5.0 and m["exec_divider_depth_mm"] > 0.0
     with pytest.raises(ForceLfDError, match="platform frame"):
         executed_metrics(own, load_demonstrations(RAW)[0])
+
+
+# ---------------------------------------------------------------------- the Panda
+def _mdh_chain(q):
+    """Flange pose from Franka's modified DH table, computed here independently of the MJCF (Craig's convention:
+    T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i) Tz(d_i))."""
+    from forcelfd.playback.panda import FLANGE_M, PANDA_MDH
+
+    def rx(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
+
+    def rz(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+    def tr(x, z):
+        T = np.eye(4)
+        T[0, 3], T[2, 3] = x, z
+        return T
+
+    T = np.eye(4)
+    for (a, d, alpha), qi in zip(PANDA_MDH, q, strict=True):
+        T = T @ rx(alpha) @ tr(a, 0.0) @ rz(qi) @ tr(0.0, d)
+    return T @ tr(0.0, FLANGE_M)
+
+
+def test_the_panda_model_has_franka_s_kinematics_and_only_the_tip_collides():
+    import mujoco
+
+    from forcelfd.playback.panda import Q_HOME, Q_MAX, Q_MIN, PandaConfig, panda_xml
+
+    model = mujoco.MjModel.from_xml_string(panda_xml())
+    data = mujoco.MjData(model)
+    assert model.njnt == 7 and model.nu == 7
+    np.testing.assert_allclose(model.jnt_range, np.column_stack([Q_MIN, Q_MAX]))
+    colliding = {model.geom(i).name for i in range(model.ngeom) if model.geom_contype[i] or model.geom_conaffinity[i]}
+    assert colliding == {"tip", "platform", "obstacle"}
+    base = model.body("base")
+    rng = np.random.default_rng(0)
+    for q in (Q_HOME, rng.uniform(Q_MIN, Q_MAX), rng.uniform(Q_MIN, Q_MAX)):
+        data.qpos[:7] = q
+        mujoco.mj_kinematics(model, data)
+        T = _mdh_chain(q)
+        R0 = data.xmat[base.id].reshape(3, 3)
+        flange = data.xpos[base.id] + R0 @ T[:3, 3]
+        tool = data.xpos[model.body("tool").id]
+        np.testing.assert_allclose(tool, flange, atol=1e-9)
+        tip = flange + R0 @ T[:3, 2] * PandaConfig().tool_length_m  # the tip along the flange's z
+        np.testing.assert_allclose(data.site_xpos[model.site("tip").id], tip, atol=1e-9)
+
+
+def test_panda_start_posture_within_limits_and_a_constant_force():
+    """Inverse kinematics reaches a platform point with the tool vertical; a constant force reference on a flat
+    platform converges to that force (the integral loop) within 2 %, and the tip stays within 0.5 mm."""
+    from forcelfd.playback.panda import Q_MAX, Q_MIN
+
+    ref = _constant(3.0, seconds=1.5, xy=(150.0, -40.0))
+    cfg = SceneConfig(obstacle=False)
+    run = play(ref, cfg, robot="panda")
+    q = np.array(run.attrs["q_start"])
+    assert np.all(q >= Q_MIN) and np.all(q <= Q_MAX)
+    last = run.iloc[-50:]
+    assert last["normal_n"].mean() == pytest.approx(3.0, rel=0.02) and last["normal_n"].std() < 0.05
+    s = scores(run, ref, cfg)
+    assert s["contact_kept_pct"] == 100.0 and s["tracking_rmse_mm"] < 0.5
+    with pytest.raises(ForceLfDError, match="unknown robot"):
+        play(ref, cfg, robot="ur5")
+
+
+def test_panda_replays_a_demonstration():
+    """The Panda ceiling on one embedded trial (all 30: notebook 15): contact kept on at least 95 % of its contact
+    samples, the normal force within 1 N RMS."""
+    p = preprocess(load_demonstrations(RAW)[2])
+    ref = reference_from(pd.DataFrame(p.values, columns=p.columns).assign(t=p.t), p.meta["sensor_to_platform"])
+    s = scores(play(ref, robot="panda"), ref)
+    assert s["contact_kept_pct"] >= 95.0 and s["normal_force_rmse_n"] < 1.0, s

@@ -492,7 +492,7 @@ def cmd_playback(args) -> int:
         rotation = load_metadata(Path(args.data_dir) if args.data_dir else _raw_dir()).sensor_to_platform
     ref = reference_from(frame, rotation)
     cfg = SceneConfig(obstacle=not args.flat)
-    achieved = play(ref, cfg)
+    achieved = play(ref, cfg, robot=args.robot)
     result = {"robot": args.robot, "scene": cfg.to_dict(), **scores(achieved, ref, cfg),
               "steps": int(achieved.attrs["steps"])}
     out = Path(args.out)
@@ -666,10 +666,11 @@ def build_parser() -> argparse.ArgumentParser:
                                          "(leave one user out; skipped for LASA, which has no users); default all")
     s.add_argument("--lasa-shapes", nargs="+", action=_ListAction, valid=None, default=None, metavar="SHAPE",
                    help="restrict LASA to these shapes (default all 30)")
-    s.add_argument("--playback", choices=("stylus",), default=None,
+    s.add_argument("--playback", choices=("stylus", "panda"), default=None,
                    help="also execute every fold's output on this simulated robot (MuJoCo) and score the contact "
                         "it achieves: contact lost, normal-force RMSE and press-peak error against the held-out "
-                        "demonstration, tracking, divider contact (simulated datasets; ~0.2 s CPU per fold)")
+                        "demonstration, tracking, divider contact (simulated datasets; ~0.1 s CPU per fold with the "
+                        "stylus, ~1 s with the panda)")
     s.add_argument("--jobs", type=int, default=1, help="parallel workers (identical numbers; default 1)")
     s.add_argument("--seed", type=int, default=0, help="seed of the learners that take one (default 0)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -681,9 +682,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("reference", metavar="REFERENCE_CSV",
                    help="t [s], x, y, z [mm] (platform frame) and fx, fy, fz [N]: what 'forcelfd generate' writes "
                         "(a raw trial CSV is in the tracker frame: preprocess it first)")
-    s.add_argument("--robot", choices=["stylus"], default="stylus",
-                   help="the simulated robot: 'stylus', a rigid tip on a Cartesian impedance mount (the only one so "
-                        "far)")
+    s.add_argument("--robot", choices=["stylus", "panda"], default="stylus",
+                   help="the simulated robot: 'stylus' (default), a rigid tip on a Cartesian impedance mount, or "
+                        "'panda', a 7-DoF Franka Emika Panda under operational-space impedance control with the "
+                        "stylus as its tool (forcelfd.playback.panda)")
     s.add_argument("--data", dest="data_dir", default=None, metavar="DATA_DIR",
                    help="dataset folder whose metadata.json gives the sensor->platform rotation of the force "
                         "(default the embedded data/raw)")

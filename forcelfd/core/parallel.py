@@ -22,7 +22,8 @@ DASK_CONNECT_TIMEOUT = "10s"
 
 def check_scheduler_address(address: object) -> str:
     """A Dask scheduler address checked before any work: ``[SCHEME://]HOST:PORT`` with SCHEME one of
-    :data:`SCHEDULER_SCHEMES` (default ``tcp``) and a port 1-65535; returns it as given.
+    :data:`SCHEDULER_SCHEMES` (default ``tcp``) and a port 1-65535, or an in-process ``inproc://...``; returns it
+    as given.
 
     Raises
     ------
@@ -32,6 +33,8 @@ def check_scheduler_address(address: object) -> str:
     import re
 
     text = str(address).strip()
+    if re.fullmatch(r"inproc://\S+", text):  # a cluster in this process (distributed's LocalCluster(processes=False))
+        return text
     expected = (f"expected [SCHEME://]HOST:PORT with SCHEME one of {', '.join(SCHEDULER_SCHEMES)}, e.g. "
                 "tcp://127.0.0.1:8786")
     m = re.fullmatch(r"(?:(?P<scheme>[a-z]+)://)?(?P<host>\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):(?P<port>[0-9]{1,5})",

@@ -74,7 +74,7 @@ SUMMARY_METRICS: tuple[str, ...] = (
     "exec_divider_depth_mm",
 )
 #: Robots that ``playback=`` can execute every fold's output on (:mod:`forcelfd.playback`).
-PLAYBACK_ROBOTS: tuple[str, ...] = ("stylus",)
+PLAYBACK_ROBOTS: tuple[str, ...] = ("stylus", "panda")
 
 
 def load_dataset(name: str, *, root: str | Path | None = None,
@@ -134,7 +134,7 @@ def benchmark_metrics(lasa: bool, playback: str | None = None):
                 and all(c in dense.columns for c in ("x", "y", "z", "fx", "fy", "fz"))):
             from ..playback import executed_metrics
 
-            out.update(executed_metrics(dense, reference))
+            out.update(executed_metrics(dense, reference, robot=playback))
         return out
 
     return metrics
@@ -251,7 +251,7 @@ def run_benchmark(
         A tqdm progress bar over the grid's cells.
     lasa_shapes : sequence of str, optional
         Restrict LASA to these shapes.
-    playback : {"stylus"}, optional
+    playback : {"stylus", "panda"}, optional
         Also execute every fold's output on this simulated robot and score the contact it achieves (simulated
         datasets; :func:`forcelfd.playback.executed_metrics`).
 

@@ -9,10 +9,12 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=["run", "scene"],
+    submodules=["panda", "run", "scene"],
     submod_attrs={
-        "run": ["CONTACT_ON_N", "EXECUTED_METRICS", "executed_metrics", "play", "reference_from",
+        "panda": ["LINK_MASS", "PANDA_MDH", "PandaConfig", "Q_HOME", "Q_MAX", "Q_MIN", "TAU_MAX", "panda_xml",
+                  "play_panda", "start_posture"],
+        "run": ["CONTACT_ON_N", "EXECUTED_METRICS", "ROBOTS", "executed_metrics", "play", "reference_from",
                 "replay_ceiling", "scores"],
-        "scene": ["SceneConfig", "scene_xml", "surface_height", "surface_normal"],
+        "scene": ["SceneConfig", "contact_attributes", "scene_xml", "surface_height", "surface_normal", "world_xml"],
     },
 )

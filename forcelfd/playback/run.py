@@ -21,39 +21,11 @@ from ..core.errors import ForceLfDError
 from ..data.types import Demonstration
 from ..data.workspace import Workspace, workspace_of
 from ..metrics.executed import EXECUTED_METRICS
+from ._reference import CONTACT_ON_N, NEED, TOUCH_N, G, columns_of, require_columns
 from .scene import SceneConfig, scene_xml, surface_normal
 
-__all__ = ["CONTACT_ON_N", "EXECUTED_METRICS", "executed_metrics", "play", "reference_from", "replay_ceiling",
+__all__ = ["CONTACT_ON_N", "EXECUTED_METRICS", "ROBOTS", "executed_metrics", "play", "reference_from", "replay_ceiling",
            "scores"]
-
-#: A reference sample is in contact when its force magnitude exceeds this [N] (the preprocessing's contact_on).
-CONTACT_ON_N = 1.0
-#: An achieved sample is in contact when the tip touches with at least this normal force [N].
-TOUCH_N = 0.05
-_G = 9.81
-
-
-_NEED = ["t", "x", "y", "z", "fx", "fy", "fz"]
-
-
-def _require_columns(frame: pd.DataFrame) -> None:
-    missing = [c for c in _NEED if c not in frame.columns]
-    if missing:
-        raise ForceLfDError(f"playback: the reference lacks column(s) {', '.join(missing)} (it needs t [s], the "
-                            "contact point x, y, z [mm] and the force fx, fy, fz [N])")
-
-
-def _columns(reference: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    _require_columns(reference)
-    t = reference["t"].to_numpy(float)
-    p = reference[["x", "y", "z"]].to_numpy(float)
-    f = reference[["fx", "fy", "fz"]].to_numpy(float)
-    if len(t) < 2 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise ForceLfDError("playback: the reference's t must be at least 2 finite, increasing times [s]")
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(f))):
-        raise ForceLfDError("playback: the reference's positions and forces must be finite")
-    return t - t[0], p, f
-
 
 def reference_from(frame: pd.DataFrame, sensor_to_platform=None) -> pd.DataFrame:
     """A playback reference from a demonstration-format frame (a preprocessed demonstration's ``t``, position
@@ -63,8 +35,8 @@ def reference_from(frame: pd.DataFrame, sensor_to_platform=None) -> pd.DataFrame
 
     The simulator's sensor measures the force the tool exerts on the platform, which is what the stylus feeds
     forward."""
-    _require_columns(frame)
-    out = frame[_NEED].astype(float).reset_index(drop=True)
+    require_columns(frame)
+    out = frame[NEED].astype(float).reset_index(drop=True)
     if sensor_to_platform is not None:
         rot = np.asarray(getattr(sensor_to_platform, "rotation", sensor_to_platform), dtype=float)
         if rot.shape != (3, 3):
@@ -73,9 +45,16 @@ def reference_from(frame: pd.DataFrame, sensor_to_platform=None) -> pd.DataFrame
     return out
 
 
-def play(reference: pd.DataFrame, config: SceneConfig | None = None, workspace: Workspace | None = None
-         ) -> pd.DataFrame:
-    """Follow ``reference`` with the stylus; the achieved run at the reference's times.
+#: The simulated robots (:func:`play`'s ``robot``).
+ROBOTS: tuple[str, ...] = ("stylus", "panda")
+
+
+def play(reference: pd.DataFrame, config: SceneConfig | None = None, workspace: Workspace | None = None,
+         robot: str = "stylus") -> pd.DataFrame:
+    """Follow ``reference`` with a simulated robot; the achieved run at the reference's times.
+
+    ``robot="stylus"`` (the default, below) or ``"panda"`` (the 7-DoF arm,
+    :func:`forcelfd.playback.panda.play_panda`, same scene, contact and output).
 
     Parameters
     ----------
@@ -98,8 +77,14 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None, workspace: 
     """
     import mujoco
 
+    if robot not in ROBOTS:
+        raise ForceLfDError(f"playback: unknown robot {robot!r}; expected one of {', '.join(ROBOTS)}")
+    if robot == "panda":
+        from .panda import play_panda
+
+        return play_panda(reference, config, workspace)
     c = config or SceneConfig()
-    t, p, f = _columns(reference)
+    t, p, f = columns_of(reference)
     normal = surface_normal(p[:, :2], c.obstacle, workspace)
     centre = p + c.tip_radius_mm * normal  # [mm]
     start = centre[0]
@@ -111,7 +96,7 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None, workspace: 
     ts = np.maximum(np.arange(steps) - settle, 0) * dt
     target = np.column_stack([np.interp(ts, t, centre[:, j]) for j in range(3)]) - start  # joint coordinates [mm]
     ff = np.column_stack([np.interp(ts, t, f[:, j]) for j in range(3)])
-    ff[:, 2] += c.tip_mass_kg * _G  # weight compensation
+    ff[:, 2] += c.tip_mass_kg * G  # weight compensation
     ctrl = np.hstack([target / 1000.0, ff])
     # the integral force loop (SceneConfig.force_integral_gain): the reference's normal force at every step,
     # the loop active only where the reference is in contact
@@ -178,7 +163,7 @@ def scores(achieved: pd.DataFrame, reference: pd.DataFrame, config: SceneConfig 
         points, RMS over all samples) and ``n_contact_samples``.
     """
     c = config or SceneConfig()
-    _, p, f = _columns(reference)
+    _, p, f = columns_of(reference)
     if len(achieved) != len(p):
         raise ForceLfDError(f"scores: the achieved run has {len(achieved)} samples, the reference {len(p)}")
     n = surface_normal(p[:, :2], c.obstacle)
@@ -195,8 +180,8 @@ def scores(achieved: pd.DataFrame, reference: pd.DataFrame, config: SceneConfig 
     }
 
 
-def executed_metrics(reference: pd.DataFrame, demonstration: Demonstration, config: SceneConfig | None = None
-                     ) -> dict[str, float]:
+def executed_metrics(reference: pd.DataFrame, demonstration: Demonstration, config: SceneConfig | None = None,
+                     robot: str = "stylus") -> dict[str, float]:
     """Execute a learner's reference on the stylus and score what it achieves against the held-out demonstration.
 
     Parameters
@@ -222,10 +207,10 @@ def executed_metrics(reference: pd.DataFrame, demonstration: Demonstration, conf
     workspace = workspace_of(demonstration.meta.get("scene")) or Workspace()
     s2p = demonstration.meta.get("sensor_to_platform")
     ref = reference_from(reference, s2p)
-    achieved = play(ref, c, workspace)
+    achieved = play(ref, c, workspace, robot)
     demo = reference_from(pd.DataFrame(demonstration.values, columns=demonstration.columns)
                           .assign(t=demonstration.t), s2p)
-    _, p_demo, f_demo = _columns(demo)
+    _, p_demo, f_demo = columns_of(demo)
     t_run = achieved["t"].to_numpy(float)
     tau_run = (t_run - t_run[0]) / max(t_run[-1] - t_run[0], 1e-12)
     n_demo = surface_normal(p_demo[:, :2], c.obstacle, workspace)
@@ -233,7 +218,7 @@ def executed_metrics(reference: pd.DataFrame, demonstration: Demonstration, conf
     on = np.interp(tau_run, demonstration.tau, (np.linalg.norm(f_demo, axis=1) > CONTACT_ON_N).astype(float)) > 0.5
     want = np.interp(tau_run, demonstration.tau, demo_normal)
     got = achieved["normal_n"].to_numpy(float)
-    _, p_ref, _ = _columns(ref)
+    _, p_ref, _ = columns_of(ref)
     track = np.linalg.norm(achieved[["x", "y", "z"]].to_numpy(float) - p_ref, axis=1)
     out = {
         "exec_contact_lost_pct": (float(100.0 * (~achieved["contact"].to_numpy(bool)[on]).mean()) if on.any()
@@ -248,7 +233,7 @@ def executed_metrics(reference: pd.DataFrame, demonstration: Demonstration, conf
     return {k: v for k, v in out.items() if np.isfinite(v)}
 
 
-def replay_ceiling(demos, config: SceneConfig | None = None) -> pd.DataFrame:
+def replay_ceiling(demos, config: SceneConfig | None = None, robot: str = "stylus") -> pd.DataFrame:
     """The ceiling: each preprocessed demonstration played back as its own reference, scored against itself.
 
     Parameters
@@ -270,7 +255,7 @@ def replay_ceiling(demos, config: SceneConfig | None = None) -> pd.DataFrame:
         ref = reference_from(pd.DataFrame(d.values, columns=d.columns).assign(t=d.t), d.meta.get("sensor_to_platform"))
         ws = workspace_of(d.meta.get("scene"))
         t0 = time.process_time()
-        run = play(ref, config, ws)
+        run = play(ref, config, ws, robot)
         cpu = time.process_time() - t0
         rows.append({"trial": d.name, **scores(run, ref, config), "cpu_seconds": cpu,
                      "duration_s": float(ref["t"].iloc[-1] - ref["t"].iloc[0])})

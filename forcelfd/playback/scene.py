@@ -23,7 +23,7 @@ import numpy as np
 from ..core.errors import ForceLfDError
 from ..data.workspace import Workspace
 
-__all__ = ["SceneConfig", "scene_xml", "surface_height", "surface_normal"]
+__all__ = ["SceneConfig", "contact_attributes", "scene_xml", "surface_height", "surface_normal", "world_xml"]
 
 
 @dataclass(frozen=True)
@@ -130,19 +130,19 @@ def surface_normal(xy_mm: np.ndarray, obstacle: bool = True, workspace: Workspac
     return n / np.linalg.norm(n, axis=1, keepdims=True)
 
 
-def scene_xml(config: SceneConfig | None = None, start_mm: np.ndarray | None = None,
-              workspace: Workspace | None = None) -> str:
-    """The MJCF of the stylus scene.  ``start_mm`` (3,) is the tip centre's initial position [mm]; ``workspace``
-    the dataset's solids (default: the simulator's default geometry, no divider), its divider a box geom
-    named ``divider``."""
+def contact_attributes(config: SceneConfig | None = None) -> str:
+    """The MJCF contact attributes every colliding geom of the scene shares (friction, solref, solimp)."""
+    c = config or SceneConfig()
+    return (f'friction="{c.friction} 0.005 0.0001" solref="{c.solref[0]} {c.solref[1]}" '
+            f'solimp="{c.solimp[0]} {c.solimp[1]} {c.solimp[2]}" condim="3"')
+
+
+def world_xml(config: SceneConfig | None = None, workspace: Workspace | None = None) -> tuple[str, str]:
+    """The robot-independent part of the scene: ``(asset, geoms)`` MJCF fragments — the obstacle's height field,
+    and the platform plane, the obstacle and (lane scenarios) the divider box named ``divider``."""
     c = config or SceneConfig()
     g = _geometry(workspace)
-    r = c.tip_radius_mm / 1000.0
-    start = np.zeros(3) if start_mm is None else np.asarray(start_mm, dtype=float) / 1000.0
-    inertia = 0.4 * c.tip_mass_kg * r * r
-    kp, kd = c.stiffness_n_m, c.damping
-    contact = (f'friction="{c.friction} 0.005 0.0001" solref="{c.solref[0]} {c.solref[1]}" '
-               f'solimp="{c.solimp[0]} {c.solimp[1]} {c.solimp[2]}" condim="3"')
+    contact = contact_attributes(c)
     obstacle = ""
     asset = ""
     if c.obstacle:
@@ -152,26 +152,42 @@ def scene_xml(config: SceneConfig | None = None, start_mm: np.ndarray | None = N
         h = g.height(u)
         rel = np.tile(h / g.h, (n_row, 1))
         centre = g.p1 + 0.5 * (u0 + u1) * g.d
-        psi = math.degrees(math.atan2(g.d[1], g.d[0]))
+        psi = math.atan2(g.d[1], g.d[0])
+        quat = f"{math.cos(psi / 2):.9f} 0 0 {math.sin(psi / 2):.9f}"  # about z; independent of the angle unit
         data = " ".join(f"{v:.6f}" for v in rel.ravel())
         asset = (f'<asset><hfield name="obstacle" nrow="{n_row}" ncol="{n_col}" '
                  f'size="{(u1 - u0) / 2000:.6f} 0.1 {g.h / 1000:.6f} 0.001" elevation="{data}"/></asset>')
         obstacle = (f'<geom name="obstacle" type="hfield" hfield="obstacle" pos="{centre[0] / 1000:.6f} '
-                    f'{centre[1] / 1000:.6f} 0" euler="0 0 {psi:.6f}" {contact}/>')
+                    f'{centre[1] / 1000:.6f} 0" quat="{quat}" {contact}/>')
         box = workspace.divider_box if workspace is not None else None
         if box is not None:
             (b0, b1), (v0, v1), (_, z1) = box
             mid = g.p1 + 0.5 * (b0 + b1) * g.d + 0.5 * (v0 + v1) * g.lat
             obstacle += (f'\n    <geom name="divider" type="box" size="{(b1 - b0) / 2000:.6f} {(v1 - v0) / 2000:.6f} '
                          f'{z1 / 2000:.6f}" pos="{mid[0] / 1000:.6f} {mid[1] / 1000:.6f} {z1 / 2000:.6f}" '
-                         f'euler="0 0 {psi:.6f}" {contact}/>')
+                         f'quat="{quat}" {contact}/>')
+    geoms = f'<geom name="platform" type="plane" size="0.5 0.5 0.01" {contact}/>\n    {obstacle}'
+    return asset, geoms
+
+
+def scene_xml(config: SceneConfig | None = None, start_mm: np.ndarray | None = None,
+              workspace: Workspace | None = None) -> str:
+    """The MJCF of the stylus scene.  ``start_mm`` (3,) is the tip centre's initial position [mm]; ``workspace``
+    the dataset's solids (default: the simulator's default geometry, no divider), its divider a box geom
+    named ``divider``."""
+    c = config or SceneConfig()
+    r = c.tip_radius_mm / 1000.0
+    start = np.zeros(3) if start_mm is None else np.asarray(start_mm, dtype=float) / 1000.0
+    inertia = 0.4 * c.tip_mass_kg * r * r
+    kp, kd = c.stiffness_n_m, c.damping
+    contact = contact_attributes(c)
+    asset, world = world_xml(c, workspace)
     return f"""<mujoco model="forcelfd-stylus">
   <compiler angle="degree"/>
   <option timestep="{c.timestep_s}" integrator="implicitfast" cone="elliptic"/>
   {asset}
   <worldbody>
-    <geom name="platform" type="plane" size="0.5 0.5 0.01" {contact}/>
-    {obstacle}
+    {world}
     <body name="stylus" pos="{start[0]:.6f} {start[1]:.6f} {start[2]:.6f}">
       <joint name="x" type="slide" axis="1 0 0" damping="0"/>
       <joint name="y" type="slide" axis="0 1 0" damping="0"/>

@@ -151,8 +151,16 @@ def closing_the_loop_section(record: Mapping) -> str:
              f"at least {c['contact_kept_pct_min']:.1f} % of its contact samples; normal-force RMSE "
              f"{c['normal_force_rmse_n_mean']:.2f} N on average, {c['normal_force_rmse_n_max']:.2f} N at worst "
              f"(within 0.5 N on {c['within_0_5_n']} of {c['n_trials']}; feed-forward only, without the integral "
-             f"force loop: {c['feed_forward_only_rmse_n_mean']:.2f} / {c['feed_forward_only_rmse_n_max']:.2f} N).",
-             ""]
+             f"force loop: {c['feed_forward_only_rmse_n_mean']:.2f} / {c['feed_forward_only_rmse_n_max']:.2f} N)."]
+    pc = record.get("panda_ceiling")
+    if pc:
+        lines[0] += (f" The 7-DoF Panda: contact kept on at least 97 % of the contact samples on "
+                     f"{pc['at_least_97_pct']} of {pc['n_trials']} trials ({pc['contact_kept_pct_min']:.1f} % at "
+                     "worst), normal-force RMSE "
+                     f"{pc['normal_force_rmse_n_mean']:.2f} N on average, {pc['normal_force_rmse_n_max']:.2f} N at "
+                     f"worst (within 1 N on {pc['within_1_n']} of {pc['n_trials']}), tracking "
+                     f"{pc['tracking_rmse_mm_mean']:.2f} mm RMS.")
+    lines.append("")
     s = pd.DataFrame(record["summary"])
     datasets = [d for d in record["datasets"] if d in set(s["dataset"])]
     methods = list(dict.fromkeys(s["method"]))
