@@ -99,6 +99,10 @@ def _check_options(args) -> None:
     ``--jobs`` outside 1 .. :func:`max_jobs`, ``--seed`` outside 0 .. 2**32 - 1, a value listed twice in
     ``experiments --variant``, ``benchmark --lasa-shapes`` without the ``lasa`` dataset, ``evaluate --given``
     without ``--methods``."""
+    if hasattr(args, "jobs") and args.jobs is None:  # one rule for every --jobs: one per core, at most 4
+        from ..tooling.reproduce import default_jobs
+
+        args.jobs = default_jobs()
     jobs = getattr(args, "jobs", None)
     if jobs is not None:
         high = max_jobs(getattr(args, "scheduler", None))
@@ -443,9 +447,8 @@ def cmd_reproduce(args) -> int:
     if args.only is not None and not args.only.replace(",", " ").strip():  # as bench: an empty --only is an error
         raise ForceLfDError(f"reproduce: --only {args.only!r} names no notebook; expected numbers, ranges or names, "
                             "e.g. '05' or '01-10,12'")
-    from ..tooling.reproduce import default_jobs
 
-    jobs = default_jobs() if args.jobs is None else args.jobs
+    jobs = args.jobs
     t0 = time.perf_counter()
     res = reproduce(args.out, only=args.only, progress=not args.no_progress, jobs=jobs, check=args.check)
     wall = time.perf_counter() - t0
@@ -628,7 +631,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("notebook", metavar="NOTEBOOK", help="the notebook to sweep (its 'parameters' cell names)")
     s.add_argument("--grid", required=True, metavar="GRID.json", help="JSON object: parameter -> list of values")
     s.add_argument("--out", required=True, help="folder for the runs and summary.csv")
-    s.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
+    s.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="runs at once (default one per core, at most 4, as every --jobs)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on a Dask cluster at this address")
     s.set_defaults(func=cmd_sweep, out_kind="folder", inputs={"notebook": "notebook", "grid": "grid file"})
 
@@ -671,7 +675,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "it achieves: contact lost, normal-force RMSE and press-peak error against the held-out "
                         "demonstration, tracking, divider contact (simulated datasets; ~0.1 s CPU per fold with the "
                         "stylus, ~1 s with the panda)")
-    s.add_argument("--jobs", type=int, default=1, help="parallel workers (identical numbers; default 1)")
+    s.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="parallel workers (default one per core, at most 4, as every --jobs; the numbers do not "
+                        "depend on it)")
     s.add_argument("--seed", type=int, default=0, help="seed of the learners that take one (default 0)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.add_argument("--out", required=True, help="folder for folds.csv, summary.csv and summary.md")
