@@ -229,3 +229,22 @@ def test_panda_replays_a_demonstration():
     ref = reference_from(pd.DataFrame(p.values, columns=p.columns).assign(t=p.t), p.meta["sensor_to_platform"])
     s = scores(play(ref, robot="panda"), ref)
     assert s["contact_kept_pct"] >= 95.0 and s["normal_force_rmse_n"] < 1.0, s
+
+
+def test_cli_playback_uses_the_dataset_s_scene(tmp_path, capsys):
+    """--data of a lane scenario puts its divider in the scene: a reference over the middle of the top touches it."""
+    from forcelfd.data.workspace import Workspace
+
+    g = Workspace(lane_offset_mm=20.0).geometry
+    t = np.arange(0.0, 6.0, 0.01)
+    u = np.linspace(0.0, g.u_end, len(t))
+    pos = g.p1 + u[:, None] * g.d + g.height(u)[:, None] * g.up
+    csv = tmp_path / "middle.csv"
+    pd.DataFrame({"t": t, "x": pos[:, 0], "y": pos[:, 1], "z": pos[:, 2], "fx": 0.0, "fy": 0.0,
+                  "fz": -2.0}).to_csv(csv, index=False)
+    lanes = RAW / "scenarios" / "independent-routes"
+    assert main(["playback", str(csv), "--force-frame", "platform", "--data", str(lanes), "--out",
+                 str(tmp_path / "a")]) == 0
+    assert pd.read_csv(tmp_path / "a" / "achieved.csv")["divider_contact"].any()
+    assert main(["playback", str(csv), "--force-frame", "platform", "--out", str(tmp_path / "b")]) == 0
+    assert "divider_contact" not in pd.read_csv(tmp_path / "b" / "achieved.csv").columns  # data/raw: no divider

@@ -490,12 +490,18 @@ def cmd_playback(args) -> int:
         frame = pd.read_csv(args.reference)
     except (OSError, ValueError) as exc:
         raise ForceLfDError(f"{args.reference}: cannot read the reference CSV ({exc})") from None
+    from ..data.workspace import workspace_of
+
     rotation = None
-    if args.force_frame == "sensor":  # the dataset's calibration turns the force into the platform frame
-        rotation = load_metadata(Path(args.data_dir) if args.data_dir else _raw_dir()).sensor_to_platform
+    workspace = None
+    if args.force_frame == "sensor" or args.data_dir:
+        md = load_metadata(Path(args.data_dir) if args.data_dir else _raw_dir())
+        rotation = md.sensor_to_platform if args.force_frame == "sensor" else None
+        # a simulated dataset's scene: its obstacle geometry and, in a lane scenario, the divider
+        workspace = workspace_of(md.extra.get("simulation")) if md.simulated else None
     ref = reference_from(frame, rotation)
     cfg = SceneConfig(obstacle=not args.flat)
-    achieved = play(ref, cfg, robot=args.robot)
+    achieved = play(ref, cfg, workspace, robot=args.robot)
     result = {"robot": args.robot, "scene": cfg.to_dict(), **scores(achieved, ref, cfg),
               "steps": int(achieved.attrs["steps"])}
     out = Path(args.out)
@@ -694,7 +700,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "stylus as its tool (forcelfd.playback.panda)")
     s.add_argument("--data", dest="data_dir", default=None, metavar="DATA_DIR",
                    help="dataset folder whose metadata.json gives the sensor->platform rotation of the force "
-                        "(default the embedded data/raw)")
+                        "and, for a simulated dataset, the scene (a lane scenario's divider included; default the "
+                        "embedded data/raw)")
     s.add_argument("--force-frame", choices=["sensor", "platform"], default="sensor",
                    help="the frame of the reference's force (default sensor, as generate writes it)")
     s.add_argument("--flat", action="store_true", help="a flat platform, without the simulator's obstacle")
