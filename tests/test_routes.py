@@ -186,8 +186,8 @@ def test_benchmark_playback_command_adds_the_executed_scores(tmp_path, capsys):
     near = pb[pb["method"] == "nearest"].iloc[0]
     assert near["exec_divider_contact_pct"] == 0.0 and near["exec_force_rmse_n"] < 3.0
     assert "exec_force_rmse_n_mean" in pd.read_csv(tmp_path / "pb" / "summary.csv").columns
-    assert main([*common, "--playback", "panda", "--out", str(tmp_path / "x")]) == 2
-    assert "panda" in capsys.readouterr().err
+    assert main([*common, "--playback", "ur5", "--out", str(tmp_path / "x")]) == 2
+    assert "ur5" in capsys.readouterr().err
 
 
 def test_fold_references_are_the_benchmark_s_references():
