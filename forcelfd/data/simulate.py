@@ -1195,6 +1195,8 @@ def simulate_dataset(
     demos: list[Demonstration] = []
     truths: dict[str, dict] = {}
     styles: dict[str, dict] = {}
+    # the scene, as load_demonstrations gives it for the written folder (forcelfd.data.workspace builds its solids)
+    scene = {"config": cfg.to_dict(), **({} if paper else {"scenario": scen.to_dict()})}
     for ui, user_seq in enumerate(users_seq.spawn(n_users)):
         style_seq, *trial_seqs = user_seq.spawn(1 + n_trials)
         style = _user_style(cfg, np.random.default_rng(style_seq), int(strata[ui]), n_users)
@@ -1212,7 +1214,8 @@ def simulate_dataset(
                 t=t, values=values, columns=_COLUMNS, name=name, user=user, trial=trial,
                 source=source, frame="tracker",
                 meta={"sampling_rate_hz": cfg.sampling_rate_hz, "tracker_to_platform": t2p,
-                      "sensor_to_platform": s2p, "ground_truth": scalars, "true_signals": truth["signals"]},
+                      "sensor_to_platform": s2p, "ground_truth": scalars, "true_signals": truth["signals"],
+                      "scene": scene},
             ))
     x_mark = geo.surface(np.array([geo.s_corners[3]]), np.zeros(1))[0][0]
     extra = {"simulation": {
@@ -1321,7 +1324,7 @@ def scenario_demonstrations(
     -------
     list of Demonstration
         As :func:`simulate_dataset`'s (tracker and sensor frames; ``meta`` with the calibration frames,
-        ``ground_truth`` and ``true_signals``).
+        ``ground_truth``, ``true_signals`` and ``scene``).
 
     Raises
     ------

@@ -50,6 +50,7 @@ __all__ = [
     "fold_references",
     "load_dataset",
     "run_benchmark",
+    "seed_datasets",
     "summarise",
     "summary_markdown",
     "write_benchmark",
@@ -113,6 +114,25 @@ def load_dataset(name: str, *, root: str | Path | None = None,
         return {str(name): load_demonstrations(name)}
     raise ForceLfDError(f"unknown dataset {name!r}; expected one of {', '.join(DATASETS)} or the path of a dataset "
                         "folder (CSV per trial + metadata.json)")
+
+
+def seed_datasets(names: Sequence[str], seeds: Sequence[int]) -> dict[str, dict[str, list[Demonstration]]]:
+    """The simulator's datasets re-simulated at other seeds, in memory, for :func:`run_benchmark`:
+    ``{f"{name}@{seed}": {name: demonstrations}}`` (``paper`` or a scenario of :data:`SCENARIO_DATASETS`; seed 0
+    is the committed folder's data).  A result that holds over seeds is not an accident of one draw."""
+    from ..data.simulate import scenario_demonstrations
+
+    bad = [n for n in names if n not in ("paper", *SCENARIO_DATASETS)]
+    if bad:
+        raise ForceLfDError(f"seed_datasets: {', '.join(map(repr, bad))} is not a simulated dataset; expected some of "
+                            f"paper, {', '.join(SCENARIO_DATASETS)}")
+    out = {}
+    for name in names:
+        for seed in seeds:
+            if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**32:
+                raise ForceLfDError(f"seed_datasets: seeds must be integers from 0 to 2**32 - 1, got {seed!r}")
+            out[f"{name}@{int(seed)}"] = {name: scenario_demonstrations(name, seed=int(seed))}
+    return out
 
 
 def benchmark_metrics(lasa: bool, playback: str | None = None):
