@@ -204,3 +204,20 @@ def test_fold_references_are_the_benchmark_s_references():
         assert obstacle_scores(ref[["x", "y", "z"]].to_numpy(), ws)["penetration_mm"] == pytest.approx(want)
     with pytest.raises(ForceLfDError, match="test_index"):
         fold_references(demos, ["mean"], 99)
+
+
+def test_seed_datasets_are_the_simulator_s_draws():
+    from forcelfd.evaluation.benchmark import load_dataset, seed_datasets
+
+    d = seed_datasets(["independent-routes"], [0, 3])
+    assert list(d) == ["independent-routes@0", "independent-routes@3"]
+    zero, three = d["independent-routes@0"]["independent-routes"], d["independent-routes@3"]["independent-routes"]
+    committed = load_dataset("independent-routes")["independent-routes"]
+    assert all(np.array_equal(a.values, b.values) and a.meta["scene"] == b.meta["scene"]
+               for a, b in zip(zero, committed, strict=True))  # seed 0 is the committed folder
+    assert not np.array_equal(three[0].values[:5], zero[0].values[:5])
+    assert workspace_of(three[0].meta["scene"]).lane_offset_mm == 20.0
+    with pytest.raises(ForceLfDError, match="not a simulated dataset"):
+        seed_datasets(["lasa"], [0])
+    with pytest.raises(ForceLfDError, match="seeds must be integers"):
+        seed_datasets(["paper"], [-1])
