@@ -9,7 +9,7 @@ import lazy_loader as _lazy
 
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
-    submodules=['baselines', 'committing', 'dba', 'gaussian_hmm', 'primitives', 'registry'],
+    submodules=['baselines', 'committing', 'dba', 'gaussian_hmm', 'primitives', 'registry', 'route_hmm'],
     submod_attrs={
         'baselines': [
             'ALL_MAGNITUDES', 'BASELINES', 'GMRTrajectory', 'MeanTrajectory', 'ProMPTrajectory', 'TimeLearner',
@@ -20,5 +20,6 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         'gaussian_hmm': ['GaussianHMMTrajectory', 'HSMMTrajectory', 'fit_left_right_hmm', 'hsmm_activations'],
         'primitives': ['DMPTrajectory', 'dmp_forcing_targets'],
         'registry': ['describe', 'make', 'names', 'register'],
+        'route_hmm': ['RouteHMM'],
     },
 )

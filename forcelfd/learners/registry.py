@@ -86,6 +86,13 @@ def _hmm(variant: str) -> _Factory:
     return factory
 
 
+def _route_hmm(cfg: PipelineConfig, **overrides) -> ForceLfD:
+    from .route_hmm import RouteHMM
+
+    speed = {"sparse": True} if cfg.sparse is None else {}
+    return RouteHMM(cfg.replace(**{**speed, **VARIANTS["hmm"], **overrides}))
+
+
 def _time_learner(cls_name: str) -> _Factory:
     def factory(cfg: PipelineConfig, **params) -> TrajectoryLearner:
         from . import baselines
@@ -113,6 +120,8 @@ register("gmr", _time_learner("GMRTrajectory"), "Gaussian mixture regression on 
 register("promp", _time_learner("ProMPTrajectory"), "probabilistic movement primitive, conditioned on the start")
 register("hmm-paper", _hmm("paper"), "the paper's discrete HMM: bin-centre decoding, MATLAB start convention")
 register("hmm", _hmm("hmm"), "forcelfd's discrete HMM: centroid decoding, estimated start, pseudo-emissions")
+register("hmm-routes", _route_hmm, "forcelfd's discrete HMM decoding along the transitions observed in training "
+         "(a route, once taken, is kept)")
 register("dba", _module_learner("dba", "DBATrajectory"),
          "DTW barycentre averaging at the mean aligned times; start: time-paired regression, residual blended")
 register("dmp", _module_learner("primitives", "DMPTrajectory"),

@@ -109,6 +109,10 @@ class ForceLfD(TrajectoryLearner):
     """
 
     name = "hmm"
+    #: The transitions Viterbi decodes along in :meth:`generate`: ``"model"`` (the estimated matrix, pseudo-
+    #: transitions included) or ``"observed"`` (only those seen in training, :meth:`_observed_transitions`; the
+    #: model's when no such path exists).  A subclass sets it (``forcelfd.learners.route_hmm``).
+    decode_transitions = "model"
     uses_keypoint_times = True
 
     def __init__(self, config: PipelineConfig | None = None, **overrides) -> None:
@@ -329,7 +333,14 @@ class ForceLfD(TrajectoryLearner):
         s0 = check_start(start, self.columns_)
         startprob = self.startprob_ if s0 is None else self.start_distribution(s0)
         try:
-            log_prob, states = hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
+            if self.decode_transitions == "observed":
+                try:
+                    log_prob, states = hmm.viterbi(symbols, startprob, self._observed_transitions(),
+                                                   self.emissionprob_)
+                except ForceLfDError:  # no path along the demonstrated transitions: the model's own
+                    log_prob, states = hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
+            else:
+                log_prob, states = hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
         except ForceLfDError as exc:
             msg = str(exc)
             if "no state emits it" in msg and self.config.pseudo_emissions == 0:
