@@ -22,12 +22,9 @@ def test_every_step_of_its_path_was_seen_in_training_and_the_fit_is_the_hmm_s():
     assert isinstance(routes, RouteHMM) and routes.config == plain.config
     np.testing.assert_array_equal(routes.codebook_.codes_, plain.codebook_.codes_)  # the same model
     counts = plain.transmat_.counts.toarray()
-    for model, must_follow in ((routes, True), (plain, False)):
-        states = model.generate()["state"].to_numpy()
-        moves = [(a, b) for a, b in zip(states[:-1], states[1:], strict=True) if a != b]
-        unseen = [(a, b) for a, b in moves if counts[a, b] == 0]
-        if must_follow:
-            assert not unseen, unseen
+    states = routes.generate()["state"].to_numpy()
+    unseen = [(a, b) for a, b in zip(states[:-1], states[1:], strict=True) if a != b and counts[a, b] == 0]
+    assert not unseen, unseen
     # the plain model does take unseen (pseudo-) transitions somewhere on these data: the difference is real
     starts = [dict(zip(d.columns, d.values[0], strict=True)) for d in demos[:8]]
     jumps = 0

@@ -352,7 +352,9 @@ def _fast_trial(path: Path, text: str, min_samples: int) -> Demonstration | None
         return None
     if data.shape[1] != len(header) or not np.all(np.isfinite(data)):
         return None
-    if path.stat().st_size != len(text) + (3 if path.read_bytes()[:3] == codecs.BOM_UTF8 else 0):
+    with path.open("rb") as fh:
+        bom = fh.read(3) == codecs.BOM_UTF8
+    if path.stat().st_size != len(text) + (3 if bom else 0):
         return None  # changed since it was read
     return _finish_trial(path, header, data, np.arange(len(data)) + 2, min_samples)
 

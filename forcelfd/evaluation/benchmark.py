@@ -176,16 +176,22 @@ def _tasks(datasets: Mapping[str, Mapping[str, list[Demonstration]]], splits: Se
     return tasks
 
 
-def _run_task(task: tuple, methods: Sequence[str], seed: int, playback: str | None = None) -> pd.DataFrame:
+def _templates(methods: Sequence[str], cfg: PipelineConfig, seed: int) -> dict:
+    """Unfitted learners by name on ``cfg``, those that take a seed given ``seed``."""
     from ..learners import registry as learners
 
-    ds, sub, demos, split, given, cfg, lasa = task
     templates = {}
     for m in methods:
         est = learners.make(m, cfg)
         if "seed" in est.get_params():
             est.set_params(seed=seed)
         templates[m] = est
+    return templates
+
+
+def _run_task(task: tuple, methods: Sequence[str], seed: int, playback: str | None = None) -> pd.DataFrame:
+    ds, sub, demos, split, given, cfg, lasa = task
+    templates = _templates(methods, cfg, seed)
     df = cross_validate(templates, demos, split=split, given=given, metrics=benchmark_metrics(lasa, playback),
                         config=cfg)
     df.insert(0, "subset", sub)
@@ -218,7 +224,6 @@ def fold_references(demos: Sequence[Demonstration], methods: Sequence[str], test
         :data:`JERK_RATE_HZ` over its duration and the learner's feature columns), for
         :func:`forcelfd.playback.play` via :func:`forcelfd.playback.reference_from`.
     """
-    from ..learners import registry as learners
     from ..method.preprocessing import ensure_preprocessed
     from ..method.trajectory import dense_trajectory
     from .engine import Fold
@@ -227,12 +232,7 @@ def fold_references(demos: Sequence[Demonstration], methods: Sequence[str], test
     if not 0 <= int(test_index) < len(demos):
         raise ForceLfDError(f"fold_references: test_index must be in 0..{len(demos) - 1}, got {test_index!r}")
     fold = Fold(index=0, test=int(test_index), train=tuple(i for i in range(len(demos)) if i != int(test_index)))
-    templates = {}
-    for m in methods:
-        est = learners.make(m, cfg)
-        if "seed" in est.get_params():
-            est.set_params(seed=seed)
-        templates[m] = est
+    templates = _templates(methods, cfg, seed)
     _, generated = cross_validate(templates, demos, split=[fold], given=given, config=cfg, errors="raise",
                                   metrics=lambda g, r: {}, return_generated=True)
     test = ensure_preprocessed([demos[int(test_index)]], cfg.preprocess)[0]

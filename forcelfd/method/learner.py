@@ -270,16 +270,6 @@ def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | Non
         :func:`forcelfd.method.preprocessing.preprocess`) or a column can be neither measured nor filled.
     """
     kind, fraction = check_given(given)
-    if kind == "prefix":
-        if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
-            raise ForceLfDError(f"n_points must be an integer >= 2, got {n_points!r}")
-        k = prefix_end(test, fraction)
-        cols = [c for c in test.columns if c in PREFIX_MEASURED]
-        observed = pd.DataFrame(test.values[:k + 1, [test.columns.index(c) for c in cols]], columns=cols)
-        observed.insert(0, "tau", test.tau[:k + 1])
-        tau = np.linspace(float(test.tau[k]), 1.0, int(n_points))
-        tau.setflags(write=False)
-        return Query(given, tau, None, observed)
     if given == "keypoint-times":
         if keypoint_tau is None:
             raise ForceLfDError("given='keypoint-times' needs the held-out trial's key-point times")
@@ -288,6 +278,14 @@ def query_for(test: Demonstration, given: str, *, keypoint_tau: np.ndarray | Non
         return Query(given, tau, None)
     if isinstance(n_points, bool) or not isinstance(n_points, int | np.integer) or n_points < 2:
         raise ForceLfDError(f"n_points must be an integer >= 2, got {n_points!r}")
+    if kind == "prefix":
+        k = prefix_end(test, fraction)
+        cols = [c for c in test.columns if c in PREFIX_MEASURED]
+        observed = pd.DataFrame(test.values[:k + 1, [test.columns.index(c) for c in cols]], columns=cols)
+        observed.insert(0, "tau", test.tau[:k + 1])
+        tau = np.linspace(float(test.tau[k]), 1.0, int(n_points))
+        tau.setflags(write=False)
+        return Query(given, tau, None, observed)
     tau = np.linspace(0.0, 1.0, int(n_points))
     tau.setflags(write=False)
     start = None

@@ -333,14 +333,7 @@ class ForceLfD(TrajectoryLearner):
         s0 = check_start(start, self.columns_)
         startprob = self.startprob_ if s0 is None else self.start_distribution(s0)
         try:
-            if self.decode_transitions == "observed":
-                try:
-                    log_prob, states = hmm.viterbi(symbols, startprob, self._observed_transitions(),
-                                                   self.emissionprob_)
-                except ForceLfDError:  # no path along the demonstrated transitions: the model's own
-                    log_prob, states = hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
-            else:
-                log_prob, states = hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
+            log_prob, states = self._viterbi(symbols, startprob, self.decode_transitions == "observed")
         except ForceLfDError as exc:
             msg = str(exc)
             if "no state emits it" in msg and self.config.pseudo_emissions == 0:
@@ -377,18 +370,12 @@ class ForceLfD(TrajectoryLearner):
         DataFrame
             Columns ``t`` [s], ``tau`` and the learned features; ``attrs["log_prob"]`` of the digital path.
         """
-        from scipy.interpolate import PchipInterpolator
-
         from .learner import check_tau
 
         tau = check_tau(tau, "generate_at")
         gen = self.generate(start=start)
-        g = gen.groupby("tau", sort=True)[list(self.columns_)].mean()
-        x = g.index.to_numpy(dtype=float)
-        Y = g.to_numpy(dtype=float)
-        X = PchipInterpolator(x, Y, axis=0, extrapolate=False)(np.clip(tau, x[0], x[-1])) if x.size > 1 else \
-            np.repeat(Y, tau.size, axis=0)
-        out = self._frame(tau, X, self.train_duration_)
+        out = self._frame(tau, self._pchip_at(tau, gen["tau"].to_numpy(), gen[list(self.columns_)]),
+                          self.train_duration_)
         out.attrs["log_prob"] = gen.attrs.get("log_prob", float("nan"))
         return out
 
@@ -413,8 +400,6 @@ class ForceLfD(TrajectoryLearner):
         observed : DataFrame
             ``tau`` and observed position columns (:func:`forcelfd.method.learner.check_observed`).
         """
-        from scipy.interpolate import PchipInterpolator
-
         from .learner import check_observed, check_tau, prefix_blend
 
         self._check_fitted()
@@ -445,18 +430,33 @@ class ForceLfD(TrajectoryLearner):
         p0 = np.zeros(self.n_states_)
         p0[nearest] = 1.0
         try:
-            _, states = hmm.viterbi(symbols, p0, self._observed_transitions(), self.emissionprob_)
-        except ForceLfDError:
-            try:  # no path along the demonstrated transitions: the model's own (pseudo-)transitions
-                _, states = hmm.viterbi(symbols, p0, self.transmat_, self.emissionprob_)
-            except ForceLfDError as exc:
-                raise ForceLfDError(f"complete: {exc}") from None
-        X = self.decode_states(states)
-        g = pd.DataFrame(X, columns=list(self.columns_)).assign(tau=rest).groupby("tau", sort=True).mean()
-        x, Y = g.index.to_numpy(float), g.to_numpy(float)
-        Xq = (PchipInterpolator(x, Y, axis=0, extrapolate=False)(np.clip(tau, x[0], x[-1])) if x.size > 1
-              else np.repeat(Y, tau.size, axis=0))
-        return prefix_blend(self._frame(tau, Xq, self.train_duration_), obs)
+            _, states = self._viterbi(symbols, p0, True)
+        except ForceLfDError as exc:
+            raise ForceLfDError(f"complete: {exc}") from None
+        X = pd.DataFrame(self.decode_states(states), columns=list(self.columns_))
+        return prefix_blend(self._frame(tau, self._pchip_at(tau, rest, X), self.train_duration_), obs)
+
+    def _viterbi(self, symbols: np.ndarray, startprob: np.ndarray, observed: bool) -> tuple[float, np.ndarray]:
+        """Viterbi along the transitions observed in training when ``observed`` (the model's own, pseudo-
+        transitions included, when no such path exists), else along the model's."""
+        if observed:
+            try:
+                return hmm.viterbi(symbols, startprob, self._observed_transitions(), self.emissionprob_)
+            except ForceLfDError:
+                pass
+        return hmm.viterbi(symbols, startprob, self.transmat_, self.emissionprob_)
+
+    @staticmethod
+    def _pchip_at(tau: np.ndarray, at: np.ndarray, values: pd.DataFrame) -> np.ndarray:
+        """``values`` (one row per time ``at``; repeated times averaged) interpolated at ``tau`` with a
+        shape-preserving PCHIP, held constant beyond the ends; shape (len(tau), n_columns)."""
+        from scipy.interpolate import PchipInterpolator
+
+        g = values.assign(tau=at).groupby("tau", sort=True).mean()
+        x, Y = g.index.to_numpy(dtype=float), g.to_numpy(dtype=float)
+        if x.size < 2:
+            return np.repeat(Y, tau.size, axis=0)
+        return PchipInterpolator(x, Y, axis=0, extrapolate=False)(np.clip(tau, x[0], x[-1]))
 
     def _observed_transitions(self):
         """The transitions observed in training, row-normalised, without pseudo-transitions (a row never left

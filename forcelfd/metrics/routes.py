@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..core.errors import ForceLfDError
+from ._arrays import _points
 
 __all__ = ["COLLISION_TOLERANCE_MM", "ROUTE_METRICS", "obstacle_scores", "path_distance", "route_error"]
 
@@ -46,15 +47,6 @@ ROUTE_METRICS: dict[str, str] = {
 }
 
 
-def _xyz(a: object, name: str) -> np.ndarray:
-    arr = np.asarray(a, dtype=float)
-    if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
-        raise ForceLfDError(f"{name} must have shape (n_points, n_dims), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ForceLfDError(f"{name} contains NaN or infinite values")
-    return arr
-
-
 def _point_to_polyline(points: np.ndarray, path: np.ndarray, chunk: int = 4096) -> np.ndarray:
     """Distance [mm] of each of ``points`` (n, d) to the polyline ``path`` (m, d): its nearest segment."""
     if len(path) == 1:
@@ -76,7 +68,7 @@ def _point_to_polyline(points: np.ndarray, path: np.ndarray, chunk: int = 4096) 
 def path_distance(a: np.ndarray, b: np.ndarray) -> float:
     """Symmetric mean closest-point distance between two paths (polylines) ``a`` (n, d) and ``b`` (m, d) [mm]:
     the mean of (mean distance of ``a``'s points to ``b``) and (mean distance of ``b``'s points to ``a``)."""
-    a, b = _xyz(a, "a"), _xyz(b, "b")
+    a, b = _points(a, "a"), _points(b, "b")
     if a.shape[1] != b.shape[1]:
         raise ForceLfDError(f"paths of different dimensions: {a.shape[1]} and {b.shape[1]}")
     return float(0.5 * (_point_to_polyline(a, b).mean() + _point_to_polyline(b, a).mean()))
@@ -87,7 +79,7 @@ def route_error(generated: np.ndarray, demonstrations: Sequence[np.ndarray]) -> 
     ``min_i path_distance(generated, demonstrations[i])``."""
     if not len(demonstrations):
         raise ForceLfDError("route_error: no demonstrations to compare with")
-    gen = _xyz(generated, "generated")
+    gen = _points(generated, "generated")
     return min(path_distance(gen, d) for d in demonstrations)
 
 
@@ -101,7 +93,7 @@ def obstacle_scores(path: np.ndarray, workspace) -> dict[str, float]:
         :data:`COLLISION_TOLERANCE_MM`, else 0: averaged over folds, the percentage of folds that collide) and,
         with a divider, ``divider_hit_pct`` (100 when any point is inside it, else 0).
     """
-    p = _xyz(path, "path")
+    p = _points(path, "path")
     if p.shape[1] != 3:
         raise ForceLfDError(f"obstacle_scores: the path must be 3-D positions (n, 3), got {p.shape}")
     depth = float(workspace.penetration(p).max())

@@ -37,3 +37,72 @@ def columns_of(reference: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndar
     if not (np.all(np.isfinite(p)) and np.all(np.isfinite(f))):
         raise ForceLfDError("playback: the reference's positions and forces must be finite")
     return t - t[0], p, f
+
+
+class Schedule:
+    """A reference on the physics' steps: ``settle`` steps holding its first state, then its own clock.
+
+    Attributes: ``dt`` [s], ``settle`` and ``steps`` (counts), ``ts`` (the reference time of every step [s]),
+    ``record_at`` (the step nearest to each reference sample), ``normal`` (the surface normal at every step),
+    ``force`` (the reference force at every step [N]), ``normal_force`` (its component into the surface [N]) and
+    ``active`` (the reference in contact: where the integral force loop runs).
+    """
+
+    def __init__(self, t: np.ndarray, force: np.ndarray, normal: np.ndarray, dt: float, settle_s: float) -> None:
+        self.dt = dt
+        self.settle = int(round(settle_s / dt))
+        self.steps = self.settle + int(np.ceil(t[-1] / dt)) + 1
+        self.ts = np.maximum(np.arange(self.steps) - self.settle, 0) * dt
+        self.t = t
+        self.record_at = np.minimum(self.settle + np.round(t / dt).astype(int), self.steps - 1)
+        self.normal = self.at(normal)
+        self.force = self.at(force)
+        self.normal_force = -(self.force * self.normal).sum(axis=1)
+        self.active = np.interp(self.ts, t, (np.linalg.norm(force, axis=1) > CONTACT_ON_N).astype(float)) > 0.5
+
+    def at(self, values: np.ndarray) -> np.ndarray:
+        """Columns of ``values`` (one row per reference sample) interpolated at every step."""
+        return np.column_stack([np.interp(self.ts, self.t, values[:, j]) for j in range(values.shape[1])])
+
+
+def divider_geom(model, obstacle: bool, workspace) -> int:
+    """The divider's geom id in ``model``, or -1 without one."""
+    return model.geom("divider").id if obstacle and workspace is not None and workspace.divider_box else -1
+
+
+def tip_contact(model, data, tip: int, divider: int, force6: np.ndarray) -> tuple[np.ndarray, float]:
+    """The surface's force on the tip [N, world] summed over the tip's contacts, and how deep the tip is in the
+    divider's contact [mm] (0 when it does not touch it; 1e-9 for a touch without penetration)."""
+    import mujoco
+
+    total = np.zeros(3)
+    depth = 0.0
+    for i in range(data.ncon):
+        con = data.contact[i]
+        if tip not in (con.geom1, con.geom2):
+            continue
+        if divider in (con.geom1, con.geom2):
+            depth = max(depth, -con.dist * 1000.0, 1e-9)
+        mujoco.mj_contactForce(model, data, i, force6)
+        world = con.frame.reshape(3, 3).T @ force6[:3]  # the force on geom2, in world coordinates
+        total += world if con.geom2 == tip else -world  # the force of the surface on the tip
+    return total, depth
+
+
+def achieved_frame(t: np.ndarray, centre_mm: np.ndarray, tool_force: np.ndarray, divider_depth: np.ndarray,
+                   with_divider: bool, tip_radius_mm: float, obstacle: bool, workspace) -> pd.DataFrame:
+    """The achieved run in the reference's format: the contact point (tip centre minus the radius along the
+    surface normal), the tool's force on the surface, its normal component, contact and (with a divider) the
+    divider's contact and depth."""
+    from .scene import surface_normal
+
+    n_now = surface_normal(centre_mm[:, :2], obstacle, workspace)
+    point = centre_mm - tip_radius_mm * n_now
+    normal_n = np.maximum(-(tool_force * n_now).sum(axis=1), 0.0)
+    out = pd.DataFrame({"t": t, "x": point[:, 0], "y": point[:, 1], "z": point[:, 2],
+                        "fx": tool_force[:, 0], "fy": tool_force[:, 1], "fz": tool_force[:, 2], "normal_n": normal_n,
+                        "contact": normal_n > TOUCH_N})
+    if with_divider:
+        out["divider_contact"] = divider_depth > 0
+        out["divider_depth_mm"] = np.where(divider_depth > 1e-9, divider_depth, 0.0)
+    return out

@@ -41,7 +41,7 @@ import pandas as pd
 
 from ..core.errors import ForceLfDError
 from ..data.workspace import Workspace
-from ._reference import CONTACT_ON_N, TOUCH_N, columns_of
+from ._reference import Schedule, achieved_frame, columns_of, divider_geom, tip_contact
 from .scene import SceneConfig, _geometry, contact_attributes, surface_normal, world_xml
 
 __all__ = ["LINK_MASS", "PANDA_MDH", "PandaConfig", "Q_HOME", "Q_MAX", "Q_MIN", "TAU_MAX", "panda_xml", "play_panda",
@@ -257,26 +257,20 @@ def play_panda(reference: pd.DataFrame, config: SceneConfig | None = None, works
     data.qpos[:7] = q_start
     data.qvel[:] = 0.0
     mujoco.mj_forward(model, data)
-    dt = model.opt.timestep
-    settle = int(round(c.settle_s / dt))
-    steps = settle + int(np.ceil(t[-1] / dt)) + 1
-    ts = np.maximum(np.arange(steps) - settle, 0) * dt
-    target = np.column_stack([np.interp(ts, t, centre[:, j]) for j in range(3)])
+    sch = Schedule(t, f, normal, model.opt.timestep, c.settle_s)
+    dt, settle = sch.dt, sch.settle
+    target = sch.at(centre)
     v_target = np.gradient(target, dt, axis=0)  # the reference's velocity, fed to the damping term
     # its acceleration, from the reference's own samples (their rate, not the 1 kHz steps: no spikes at the knots)
     acc = np.gradient(np.gradient(centre, t, axis=0), t, axis=0) if len(t) > 2 else np.zeros_like(centre)
-    a_target = np.column_stack([np.interp(ts, t, acc[:, j]) for j in range(3)])
+    a_target = sch.at(acc)
     a_target[:settle] = 0.0
-    ff = np.column_stack([np.interp(ts, t, f[:, j]) for j in range(3)])
-    n_step = np.column_stack([np.interp(ts, t, normal[:, j]) for j in range(3)])
-    f_ref_n = -(ff * n_step).sum(axis=1)
-    active = np.interp(ts, t, (np.linalg.norm(f, axis=1) > CONTACT_ON_N).astype(float)) > 0.5
+    ff, n_step = sch.force, sch.normal
     ki, limit = c.force_integral_gain * dt, c.force_integral_limit_n
     K = np.concatenate([np.asarray(p.stiffness_n_m or c.stiffness_n_m, dtype=float),
                         np.full(3, p.rotational_stiffness)])
     site, tip = model.site("tip").id, model.geom("tip").id
-    divider = model.geom("divider").id if c.obstacle and workspace is not None and workspace.divider_box else -1
-    record_at = np.minimum(settle + np.round(t / dt).astype(int), steps - 1)
+    divider = divider_geom(model, c.obstacle, workspace)
     rec = np.zeros((len(t), 6))
     div = np.zeros(len(t))
     jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
@@ -285,7 +279,7 @@ def play_panda(reference: pd.DataFrame, config: SceneConfig | None = None, works
     eye7 = np.eye(7)
     integral, j = 0.0, 0
     w0 = time.perf_counter()
-    for k in range(steps):
+    for k in range(sch.steps):
         mujoco.mj_jacSite(model, data, jacp, jacr, site)
         J = np.vstack([jacp, jacr])
         mujoco.mj_fullM(model, data, M)
@@ -298,8 +292,8 @@ def play_panda(reference: pd.DataFrame, config: SceneConfig | None = None, works
         F = K * e - D * v
         F[:3] += D[:3] * v_target[k] + (Lam[:3, :3] @ a_target[k] if p.acceleration_feedforward else 0.0)
         F[:3] += ff[k]
-        if ki > 0.0 and active[k]:
-            integral = min(max(integral + ki * (f_ref_n[k] - data.sensordata[0]), -limit), limit)
+        if ki > 0.0 and sch.active[k]:
+            integral = min(max(integral + ki * (sch.normal_force[k] - data.sensordata[0]), -limit), limit)
         F[:3] -= integral * n_step[k]
         Jbar = Minv @ J.T @ Lam
         N = eye7 - J.T @ Jbar.T
@@ -307,31 +301,14 @@ def play_panda(reference: pd.DataFrame, config: SceneConfig | None = None, works
         tau = J.T @ F + data.qfrc_bias[:7] + N @ tau_null
         data.ctrl[:] = np.clip(tau, -TAU_MAX, TAU_MAX)
         mujoco.mj_step(model, data)
-        while j < len(t) and record_at[j] == k:
-            total = np.zeros(3)
-            for i in range(data.ncon):
-                con = data.contact[i]
-                if tip not in (con.geom1, con.geom2):
-                    continue
-                if divider in (con.geom1, con.geom2):
-                    div[j] = max(div[j], -con.dist * 1000.0, 1e-9)
-                mujoco.mj_contactForce(model, data, i, force6)
-                world = con.frame.reshape(3, 3).T @ force6[:3]
-                total += world if con.geom2 == tip else -world
+        while j < len(t) and sch.record_at[j] == k:  # the achieved run at the reference's times
+            total, div[j] = tip_contact(model, data, tip, divider, force6)
             rec[j, :3] = data.site_xpos[site] * 1000.0
             rec[j, 3:6] = -total
             j += 1
         if not np.all(np.isfinite(data.qpos)):
             raise ForceLfDError("panda: the simulation diverged (non-finite joint angles)")
     seconds = time.perf_counter() - w0
-    n_now = surface_normal(rec[:, :2], c.obstacle, workspace)
-    point = rec[:, :3] - c.tip_radius_mm * n_now
-    normal_n = np.maximum(-(rec[:, 3:6] * n_now).sum(axis=1), 0.0)
-    out = pd.DataFrame({"t": t, "x": point[:, 0], "y": point[:, 1], "z": point[:, 2],
-                        "fx": rec[:, 3], "fy": rec[:, 4], "fz": rec[:, 5], "normal_n": normal_n,
-                        "contact": normal_n > TOUCH_N})
-    if divider >= 0:
-        out["divider_contact"] = div > 0
-        out["divider_depth_mm"] = np.where(div > 1e-9, div, 0.0)
-    out.attrs.update(seconds=seconds, steps=steps, q_start=q_start.tolist())
+    out = achieved_frame(t, rec[:, :3], rec[:, 3:6], div, divider >= 0, c.tip_radius_mm, c.obstacle, workspace)
+    out.attrs.update(seconds=seconds, steps=sch.steps, q_start=q_start.tolist())
     return out

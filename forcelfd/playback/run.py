@@ -21,7 +21,17 @@ from ..core.errors import ForceLfDError
 from ..data.types import Demonstration
 from ..data.workspace import Workspace, workspace_of
 from ..metrics.executed import EXECUTED_METRICS
-from ._reference import CONTACT_ON_N, NEED, TOUCH_N, G, columns_of, require_columns
+from ._reference import (
+    CONTACT_ON_N,
+    NEED,
+    G,
+    Schedule,
+    achieved_frame,
+    columns_of,
+    divider_geom,
+    require_columns,
+    tip_contact,
+)
 from .scene import SceneConfig, scene_xml, surface_normal
 
 __all__ = ["CONTACT_ON_N", "EXECUTED_METRICS", "ROBOTS", "executed_metrics", "play", "reference_from", "replay_ceiling",
@@ -90,62 +100,36 @@ def play(reference: pd.DataFrame, config: SceneConfig | None = None, workspace: 
     start = centre[0]
     model = mujoco.MjModel.from_xml_string(scene_xml(c, start, workspace))
     data = mujoco.MjData(model)
-    dt = model.opt.timestep
-    settle = int(round(c.settle_s / dt))  # steps holding the first state before the reference's clock starts
-    steps = settle + int(np.ceil(t[-1] / dt)) + 1
-    ts = np.maximum(np.arange(steps) - settle, 0) * dt
-    target = np.column_stack([np.interp(ts, t, centre[:, j]) for j in range(3)]) - start  # joint coordinates [mm]
-    ff = np.column_stack([np.interp(ts, t, f[:, j]) for j in range(3)])
+    sch = Schedule(t, f, normal, model.opt.timestep, c.settle_s)
+    target = sch.at(centre) - start  # joint coordinates [mm]
+    ff = sch.force.copy()
     ff[:, 2] += c.tip_mass_kg * G  # weight compensation
     ctrl = np.hstack([target / 1000.0, ff])
-    # the integral force loop (SceneConfig.force_integral_gain): the reference's normal force at every step,
-    # the loop active only where the reference is in contact
-    ki, limit = c.force_integral_gain * dt, c.force_integral_limit_n
-    n_step = np.column_stack([np.interp(ts, t, normal[:, j]) for j in range(3)])
-    f_ref_n = -((np.column_stack([np.interp(ts, t, f[:, j]) for j in range(3)])) * n_step).sum(axis=1)
-    active = np.interp(ts, t, (np.linalg.norm(f, axis=1) > CONTACT_ON_N).astype(float)) > 0.5
+    # the integral force loop (SceneConfig.force_integral_gain), active only where the reference is in contact
+    ki, limit = c.force_integral_gain * sch.dt, c.force_integral_limit_n
     integral = 0.0
     tip = model.geom("tip").id
-    divider = model.geom("divider").id if c.obstacle and workspace is not None and workspace.divider_box else -1
-    # the achieved run is sampled at the reference's times: the step nearest to each
-    record_at = np.minimum(settle + np.round(t / dt).astype(int), steps - 1)
-    rec = np.zeros((len(t), 7))
+    divider = divider_geom(model, c.obstacle, workspace)
+    rec = np.zeros((len(t), 6))
     div = np.zeros(len(t))
     force6 = np.zeros(6)
     j = 0
     w0 = time.perf_counter()
-    for k in range(steps):
+    for k in range(sch.steps):
         data.ctrl[:] = ctrl[k]
         if ki > 0.0:
-            if active[k]:
-                integral = min(max(integral + ki * (f_ref_n[k] - data.sensordata[0]), -limit), limit)
-            data.ctrl[3:6] -= integral * n_step[k]
+            if sch.active[k]:
+                integral = min(max(integral + ki * (sch.normal_force[k] - data.sensordata[0]), -limit), limit)
+            data.ctrl[3:6] -= integral * sch.normal[k]
         mujoco.mj_step(model, data)
-        while j < len(t) and record_at[j] == k:
-            total = np.zeros(3)
-            for i in range(data.ncon):
-                con = data.contact[i]
-                if tip not in (con.geom1, con.geom2):
-                    continue
-                if divider in (con.geom1, con.geom2):
-                    div[j] = max(div[j], -con.dist * 1000.0, 1e-9)
-                mujoco.mj_contactForce(model, data, i, force6)
-                world = con.frame.reshape(3, 3).T @ force6[:3]  # the force on geom2, in world coordinates
-                total += world if con.geom2 == tip else -world  # the force of the surface on the tip
+        while j < len(t) and sch.record_at[j] == k:  # the achieved run at the reference's times
+            total, div[j] = tip_contact(model, data, tip, divider, force6)
             rec[j, :3] = data.qpos[:3] * 1000.0 + start
             rec[j, 3:6] = -total  # the tool's force on the platform
             j += 1
     seconds = time.perf_counter() - w0
-    n_now = surface_normal(rec[:, :2], c.obstacle, workspace)
-    point = rec[:, :3] - c.tip_radius_mm * n_now
-    normal_n = np.maximum(-(rec[:, 3:6] * n_now).sum(axis=1), 0.0)
-    out = pd.DataFrame({"t": t, "x": point[:, 0], "y": point[:, 1], "z": point[:, 2],
-                        "fx": rec[:, 3], "fy": rec[:, 4], "fz": rec[:, 5], "normal_n": normal_n,
-                        "contact": normal_n > TOUCH_N})
-    if divider >= 0:
-        out["divider_contact"] = div > 0
-        out["divider_depth_mm"] = np.where(div > 1e-9, div, 0.0)
-    out.attrs.update(seconds=seconds, steps=steps)
+    out = achieved_frame(t, rec[:, :3], rec[:, 3:6], div, divider >= 0, c.tip_radius_mm, c.obstacle, workspace)
+    out.attrs.update(seconds=seconds, steps=sch.steps)
     return out
 
 
