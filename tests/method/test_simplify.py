@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -102,19 +102,25 @@ def numpy_reference_dp(points: np.ndarray, tol: float) -> list[int]:
 
 
 def independent_deviations(points: np.ndarray, kept: np.ndarray) -> list[float]:
-    """Distance of every dropped point to its bracketing kept points' line, by least squares, in a loop."""
+    """Distance of every dropped point to its bracketing kept points' line, by least squares, in a loop.
+
+    End points count as coinciding as the module docstring defines it: when AB·AB is 0 in floating point, after
+    the exact power-of-two rescaling of coordinates whose squares would under- or overflow (a segment of length
+    4.5e-206 among coordinates near 1 is a point: its direction is lost to underflow, the distance is to A).
+    """
     x = np.asarray(points, dtype=float)
+    x = x * S._scale_for_range(x)  # a power of two: distances scale exactly
     out = []
     for a, b in zip(kept[:-1], kept[1:], strict=True):
         ab = x[b] - x[a]
         for m in range(a + 1, b):
             ap = x[m] - x[a]
-            if not ab.any():
+            if not float(ab @ ab) > 0.0:
                 out.append(float(np.linalg.norm(ap)))
             else:
                 t = np.linalg.lstsq(ab[:, None], ap, rcond=None)[0][0]
                 out.append(float(np.linalg.norm(ap - t * ab)))
-    return out
+    return [v / S._scale_for_range(np.asarray(points, dtype=float)) for v in out]
 
 
 @contextlib.contextmanager
@@ -211,6 +217,7 @@ def test_dp_equals_reference_at_boundary_tolerance(x, data, params):
 @pytest.mark.parametrize("backend", BACKENDS)
 @SETTINGS
 @given(x=st.one_of(int_points(), float_points()), tol=tolerances)
+@example(x=np.array([[4.48763942e-206], [1.0], [0.0]]), tol=1.0)  # end points 4.5e-206 apart: AB·AB underflows
 def test_dp_bound_holds(x, tol, backend):
     x0 = x.copy()
     got = douglas_peucker(x, tol, backend=backend)
