@@ -16,9 +16,10 @@ Parallel runs (the README's test command: ``pytest --nbval-lax -n auto --dist lo
   the files marked ``cli`` (independent tests with cheap set-up, mostly command-line subprocesses), whose tests
   are handed out one by one;
 * the work is handed out by marker, not by timings measured once (which go stale): ``slow`` first (a module's
-  ``pytestmark``, or a notebook with a reduced mode: a ``reduced`` parameter), then ``cli``, then the rest, each
-  in collection order, so that no long file starts last while the other worker idles (xdist's own reordering,
-  by number of tests, is switched off).
+  ``pytestmark``, or a notebook with a reduced mode: a ``reduced`` parameter), then the other files and
+  notebooks (each whole), and the ``cli`` tests last, one by one, each part in collection order: no long file
+  starts last while the other worker idles, and the small independent tests at the end even out the two
+  workers' finishing times (xdist's own reordering, by number of tests, is switched off).
 
 The markers are registered in ``pyproject.toml``; ``-m "not slow"`` runs the quick part alone.  A serial run
 keeps the collection order.
@@ -66,7 +67,7 @@ def _has_reduced_mode(path: Path) -> bool:
 def _priority(item: pytest.Item) -> int:
     if item.get_closest_marker("slow") is not None:
         return 0
-    return 1 if item.get_closest_marker("cli") is not None else 2
+    return 2 if item.get_closest_marker("cli") is not None else 1
 
 
 @pytest.hookimpl(tryfirst=True)  # before xdist reads the xdist_group marks

@@ -39,6 +39,7 @@ class PaperSummaryRecord(TypedDict):
 class MethodComparisonRecord(TypedDict):
     """Notebook 12: the learners compared on the embedded data (per-axis position RMSE [mm])."""
 
+    reduced: bool
     n_trials: int
     paper_test_trial: str
     paper_protocol_rmse_axis_mm: dict  #: {method: RMSE on the paper's test trial}

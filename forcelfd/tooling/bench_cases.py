@@ -600,7 +600,8 @@ def case_reproduce(sizes: Sizes) -> list[BenchRow]:
 
     Run as ``forcelfd reproduce --check --jobs 2`` in a fresh process: the same notebooks and computations as
     ``forcelfd reproduce``, into a temporary folder (the repository is not written), plus the comparison of
-    the fresh records with ``results/`` (agree = the check passed).  Quick: notebook 05 only.
+    the fresh records with ``results/`` (agree = the check passed).  Quick: notebook 06 only (of the
+    notebooks with a record, the one that runs quickest: 7 s in all on the 2-core machine, 05 11 s).
     """
     import sys
     import tempfile
@@ -608,7 +609,7 @@ def case_reproduce(sizes: Sizes) -> list[BenchRow]:
     from ..core.paths import repo_root
 
     budget = 240.0
-    only = ["--only", "05"] if sizes.quick else []
+    only = ["--only", "06"] if sizes.quick else []
     with tempfile.TemporaryDirectory(prefix="forcelfd-bench-reproduce-") as tmp:
         wall, cpu, proc = _subprocess_tree(
             [sys.executable, "-m", "forcelfd", "reproduce", "--check", "--jobs", "2", "--no-progress", "--out",
