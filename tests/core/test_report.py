@@ -74,8 +74,9 @@ def test_a_record_without_a_key_the_readme_reads_is_not_written(tmp_path):
     from forcelfd import ForceLfDError
     from forcelfd.core.records import MethodComparisonRecord
 
-    good = {"reduced": False, "n_trials": 30, "paper_test_trial": "user10_trial1", "paper_protocol_rmse_axis_mm": {"hmm": 3.0},
-            "loo_rmse_axis_mm_mean": {"hmm": 3.0}, "loo_rmse_axis_mm_std": {"hmm": 0.5}, "loo_failed": {"hmm": 0}}
+    good = {"reduced": False, "n_trials": 30, "paper_test_trial": "user10_trial1",
+            "paper_protocol_rmse_axis_mm": {"hmm": 3.0}, "loo_rmse_axis_mm_mean": {"hmm": 3.0},
+            "loo_rmse_axis_mm_std": {"hmm": 0.5}, "loo_failed": {"hmm": 0}}
     report.write_record(tmp_path / "ok.json", {**good, "extra": 1}, schema=MethodComparisonRecord)
     bad = {k: v for k, v in good.items() if k != "loo_rmse_axis_mm_std"}
     with pytest.raises(ForceLfDError, match=r"MethodComparisonRecord.*'loo_rmse_axis_mm_std' missing"):
