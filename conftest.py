@@ -17,7 +17,8 @@ Parallel runs (the README's test command: ``pytest --nbval-lax -n auto --dist lo
   are handed out one by one;
 * the work is handed out by marker, not by timings measured once (which go stale): ``slow`` first (a module's
   ``pytestmark``, or a notebook with a reduced mode: a ``reduced`` parameter), then the other files and
-  notebooks (each whole), and the ``cli`` tests last, one by one, each part in collection order: no long file
+  notebooks (each whole), and the ``cli`` tests last, one by one (a file marked both, such as the sweeps',
+  goes first, one by one), each part in collection order: no long file
   starts last while the other worker idles, and the small independent tests at the end even out the two
   workers' finishing times (xdist's own reordering, by number of tests, is switched off).
 

@@ -600,8 +600,9 @@ def case_reproduce(sizes: Sizes) -> list[BenchRow]:
 
     Run as ``forcelfd reproduce --check --jobs 2`` in a fresh process: the same notebooks and computations as
     ``forcelfd reproduce``, into a temporary folder (the repository is not written), plus the comparison of
-    the fresh records with ``results/`` (agree = the check passed).  Quick: notebook 06 only (of the
-    notebooks with a record, the one that runs quickest: 7 s in all on the 2-core machine, 05 11 s).
+    the fresh records with ``results/`` (agree = the check passed).  Quick: notebook 06 only, the quickest
+    of those measured (``--only`` 06, 04, 09, 01, 05: 6.9, 7.7, 8.8, 9.6, 10.6 s in all on the 2-core machine);
+    it has no record in ``results/``, so the quick check compares none.
     """
     import sys
     import tempfile
