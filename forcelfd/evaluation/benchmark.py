@@ -144,11 +144,12 @@ def learner_names(methods: Sequence[str] | None, where: str = "") -> list[str]:
     """``methods`` as a list, checked against :func:`forcelfd.learners.names` (None: every registered learner)."""
     from ..learners import registry as learners
 
-    names = list(methods) if methods is not None else list(learners.names())
-    unknown = [m for m in names if m not in learners.names()]
+    known = list(learners.names())
+    names = list(methods) if methods is not None else known
+    unknown = [m for m in names if m not in known]
     if unknown or not names:
         raise ForceLfDError(f"{where}unknown method(s) {', '.join(map(repr, unknown)) or '(none given)'}; expected "
-                            f"some of {', '.join(learners.names())}")
+                            f"some of {', '.join(known)}")
     return names
 
 

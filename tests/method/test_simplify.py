@@ -108,8 +108,8 @@ def independent_deviations(points: np.ndarray, kept: np.ndarray) -> list[float]:
     the exact power-of-two rescaling of coordinates whose squares would under- or overflow (a segment of length
     4.5e-206 among coordinates near 1 is a point: its direction is lost to underflow, the distance is to A).
     """
-    x = np.asarray(points, dtype=float)
-    x = x * S._scale_for_range(x)  # a power of two: distances scale exactly
+    scale = S._scale_for_range(np.asarray(points, dtype=float))  # a power of two: distances scale exactly
+    x = np.asarray(points, dtype=float) * scale
     out = []
     for a, b in zip(kept[:-1], kept[1:], strict=True):
         ab = x[b] - x[a]
@@ -120,7 +120,7 @@ def independent_deviations(points: np.ndarray, kept: np.ndarray) -> list[float]:
             else:
                 t = np.linalg.lstsq(ab[:, None], ap, rcond=None)[0][0]
                 out.append(float(np.linalg.norm(ap - t * ab)))
-    return [v / S._scale_for_range(np.asarray(points, dtype=float)) for v in out]
+    return [v / scale for v in out]
 
 
 @contextlib.contextmanager
